@@ -1,0 +1,58 @@
+# FFD kernel: solid-modeling free-form deformation (Sederberg & Parry 1986) with certified validity,
+# exact mass properties and point classification through the inverse map.
+cmake_minimum_required(VERSION 3.20)
+project(ffd VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FFD_NATIVE "Tune for this machine (-march=native, 512-bit vectors); the binaries then need its CPU" ON)
+option(FFD_BUILD_TESTS "Build the Catch2 tests" ON)
+option(FFD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(FFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Every TU gets the same ISA flags: Eigen's fixed-size types must agree across translation units.
+if(FFD_NATIVE)
+  add_compile_options(-march=native -mprefer-vector-width=512)
+endif()
+if(FFD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# OpenVDB ships only a Find module on Debian; it flips BUILD_SHARED_LIBS, so every add_library below
+# says STATIC or SHARED explicitly.
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+set(CGAL_DATA_DIR "${CMAKE_SOURCE_DIR}/tests/data")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(OpenVDB REQUIRED)
+find_package(PNG REQUIRED)
+
+add_subdirectory(kernel)
+add_subdirectory(solids)
+add_subdirectory(io)
+add_subdirectory(cli)
+
+if(FFD_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(CTest)
+  include(Catch)
+  add_subdirectory(tests)
+endif()
+if(FFD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,1 @@
+# Benchmarks of kernel (ffd_add_benchmark calls).

@@ -1,0 +1,1 @@
+# Benchmarks of solids (ffd_add_benchmark calls).

@@ -1,0 +1,46 @@
+// Shared pieces of the `ffd` program (CLI.md): command registration, exit codes, output helpers.
+// Command files only parse arguments and call into the libraries.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ffd::cli {
+
+/// Exit codes of CLI.md.
+enum ExitCode : int { kExitOk = 0, kExitInvalidInput = 1, kExitUsage = 2, kExitInvalidResult = 3 };
+
+/// Thrown by a command to end with a given exit code and a one-line message on stderr.
+class Failure : public std::runtime_error {
+ public:
+  Failure(int code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+/// A command file registers its subcommands through one static Registrar:
+///   static ffd::cli::Registrar reg(20, [](CLI::App& app) { ... });
+/// `order` sorts the --help listing. The callback adds subcommands and sets their callbacks.
+struct Registrar {
+  Registrar(int order, std::function<void(CLI::App&)> add);
+};
+/// All registrations, sorted by order.
+std::vector<std::pair<int, std::function<void(CLI::App&)>>>& registrations();
+
+/// Writes text to `path` atomically, or to stdout when path is empty or "-".
+void write_text_output(const std::string& path, const std::string& text);
+
+/// True when stderr is a terminal (progress bars only then).
+bool stderr_is_terminal();
+
+/// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
+std::string format_double(double v);
+
+}  // namespace ffd::cli

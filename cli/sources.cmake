@@ -1,0 +1,1 @@
+# Command sources per area (one line per file).

@@ -1,0 +1,14 @@
+# ffd_io: files. Stacks (JSON), points, meshes (CGAL IO), level sets (OpenVDB IO), implicit descriptions.
+add_library(ffd_io_core STATIC
+  src/errors.cpp
+  src/atomic_file.cpp
+)
+target_include_directories(ffd_io_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffd_io_core PUBLIC ffd_solids_core)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/stack.cmake)     # ffd_io_stack (nlohmann_json), points files
+include(${CMAKE_CURRENT_SOURCE_DIR}/mesh.cmake)      # ffd_io_mesh (CGAL IO)
+include(${CMAKE_CURRENT_SOURCE_DIR}/volume.cmake)    # ffd_io_vdb, implicit JSON
+
+add_library(ffd_io INTERFACE)
+target_link_libraries(ffd_io INTERFACE ffd_io_core ${FFD_IO_PARTS} ffd_solids)

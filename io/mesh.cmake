@@ -1,0 +1,1 @@
+# io part: mesh. Appends its library to FFD_IO_PARTS.

@@ -1,0 +1,1 @@
+# io part: stack. Appends its library to FFD_IO_PARTS.

@@ -1,0 +1,146 @@
+// The stage interface of a deformation stack (DESIGN.md §1): every stage type — Bernstein lattice now,
+// twist/taper/bend, RBF, skinning later — offers the same four things: forward map, Jacobian, inverse and
+// a validity certificate. Warping, classification and mass properties talk to this interface only.
+//
+// Coordinates: a stage maps its input space ("world" of that stage) to its output space, model units.
+#pragma once
+
+#include "ffd/kernel/types.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ffd::kernel {
+
+/// Verdict of a validity check. Ordered by severity for combining (worst wins, see `worse`).
+enum class Verdict { Valid, Undecided, NotInjective, Fold, SolidOutsideLattice };
+
+/// "valid", "fold", "not_injective", "undecided", "solid_outside_lattice" (CLI.md spelling).
+std::string_view to_string(Verdict v);
+/// The more severe of two verdicts.
+Verdict worse(Verdict a, Verdict b);
+
+/// A place where det J <= 0: the point in the stage's input space (world units) and the value there.
+struct Fold {
+  Vec3 point;
+  double det = 0.0;
+};
+
+/// Options of a validity certificate.
+struct CertifyOptions {
+  /// Maximum de Casteljau subdivision depth (number of halvings along one path).
+  int max_depth = 24;
+  /// Maximum number of sub-boxes examined before answering `undecided`.
+  long max_boxes = 200000;
+  /// Stop collecting folds after this many.
+  int max_folds = 16;
+  /// Number of boundary samples per face edge used to look for a witness of non-injectivity.
+  int witness_samples = 12;
+};
+
+/// The report of a check (DESIGN.md §2): data, not prose.
+struct ValidityReport {
+  Verdict verdict = Verdict::Undecided;
+  /// A proven lower bound of det J over the stage's region (world Jacobian); -inf when none was proven.
+  double min_det_lower_bound = -std::numeric_limits<double>::infinity();
+  /// The smallest true value of det J seen (at a sub-box corner or sample), world Jacobian.
+  double min_det_found = std::numeric_limits<double>::infinity();
+  std::vector<Fold> folds;
+  /// Which rule decided: e.g. "bernstein_coefficients", "subdivision", "rest_boundary",
+  /// "jacobian_near_affine", "witness_two_preimages", or what was tried when undecided.
+  std::string rule;
+  /// Free text for people: why undecided, which bound was reached.
+  std::string detail;
+  /// Sub-boxes examined for the det J bound.
+  long boxes_examined = 0;
+  /// Whether det J > 0 was proven on the whole region.
+  bool jacobian_positive = false;
+  /// Whether injectivity was proven (implies the verdict is Valid when jacobian_positive).
+  bool injective = false;
+  /// For not_injective: two distinct inputs with the same image.
+  std::optional<std::pair<Vec3, Vec3>> injectivity_witness;
+};
+
+enum class InverseStatus {
+  Converged,   ///< a preimage inside the stage's region, residual within tolerance
+  Identity,    ///< the point lies where the map is the identity (outside a local lattice's box)
+  NoPreimage,  ///< no preimage: outside the deformed region of a global stage
+  Failed       ///< neither Newton nor subdivision reached the tolerance
+};
+
+struct InverseOptions {
+  /// Residual tolerance relative to the stage's diameter: |F(x) - y| <= tolerance_rel * diameter.
+  double tolerance_rel = 1e-12;
+  int max_newton_iterations = 40;
+  /// Fall back to Bézier subdivision when Newton fails.
+  bool subdivision_fallback = true;
+};
+
+struct InverseResult {
+  Vec3 point = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  InverseStatus status = InverseStatus::Failed;
+  /// |F(point) - y|, world units (0 for Identity).
+  double residual = std::numeric_limits<double>::infinity();
+  int iterations = 0;
+  bool ok() const { return status == InverseStatus::Converged || status == InverseStatus::Identity; }
+};
+
+/// Where a stage is polynomial: inside the parallelepiped `box` the map is a tensor polynomial of
+/// `degree` in the box's local coordinates; outside it is the identity. Exact quadrature (DESIGN.md §5)
+/// splits triangles along the box's faces and picks rules of the matching degree from this.
+struct PolynomialPiece {
+  Frame box;
+  Degree degree{1, 1, 1};
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+
+  /// Stage type as spelled in the stack file ("bernstein", later "twist", ...).
+  virtual std::string_view type() const = 0;
+  /// User-facing name (may be empty).
+  virtual const std::string& name() const = 0;
+
+  /// Forward map of one point.
+  virtual Vec3 map(const Vec3& x) const = 0;
+  /// Forward map of n points, row-major n×3 (in and out may alias). Parallel and vectorised.
+  virtual void map(const double* xyz_in, double* xyz_out, std::size_t n) const = 0;
+  virtual void map(const float* xyz_in, float* xyz_out, std::size_t n) const = 0;
+
+  /// Jacobian dF/dx at x (identity where the map is the identity).
+  virtual Mat3 jacobian(const Vec3& x) const = 0;
+  /// Value and Jacobian together (cheaper than two calls).
+  virtual void map_and_jacobian(const Vec3& x, Vec3& y, Mat3& J) const {
+    y = map(x);
+    J = jacobian(x);
+  }
+
+  /// Inverse of one point (DESIGN.md §3).
+  virtual InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const = 0;
+  /// Inverse of n points, row-major n×3; status[i] per point (may be null); points without preimage are NaN.
+  virtual void inverse(const double* xyz_in, double* xyz_out, InverseStatus* status, std::size_t n,
+                       const InverseOptions& options = {}) const = 0;
+  /// Every preimage of y in the stage's region (subdivision search); more than one means not injective.
+  virtual std::vector<Vec3> all_preimages(const Vec3& y, const InverseOptions& options = {}) const = 0;
+
+  /// Validity certificate (DESIGN.md §2).
+  virtual ValidityReport certify(const CertifyOptions& options = {}) const = 0;
+
+  /// True when the stage moves the boundary of its region (a global lattice): the solid it acts on
+  /// must lie strictly inside `region()`, or the result tears.
+  virtual bool is_global() const = 0;
+  /// The region where the stage differs from the identity, in its input space.
+  virtual Frame region() const = 0;
+  /// Diameter of the region, world units (scale for tolerances).
+  virtual double diameter() const = 0;
+  /// For polynomial stages, the piece description used by exact quadrature; nullopt otherwise.
+  virtual std::optional<PolynomialPiece> polynomial_piece() const { return std::nullopt; }
+
+  virtual std::unique_ptr<Stage> clone() const = 0;
+};
+
+}  // namespace ffd::kernel

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project needs (idempotent, waits for the apt lock), then configures
+# and builds Release into build/. Usage: scripts/setup.sh [extra apt packages...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  cmake g++ make pkg-config
+  libeigen3-dev libtbb-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  libopenvdb-dev libboost-iostreams-dev python3-imath
+  nlohmann-json3-dev libcli11-dev catch2 libbenchmark-dev libpng-dev
+  "$@"
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get -o DPkg::Lock::Timeout=900 update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -o DPkg::Lock::Timeout=900 install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+jobs="${FFD_JOBS:-$(nproc)}"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${FFD_CMAKE_ARGS:-} >/dev/null
+cmake --build build -j "$jobs"

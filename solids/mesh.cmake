@@ -1,0 +1,1 @@
+# Mesh solids (CGAL). Appends its library to FFD_SOLIDS_PARTS.

@@ -1,0 +1,1 @@
+# Tests of kernel (ffd_add_test calls).

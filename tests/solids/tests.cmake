@@ -1,0 +1,1 @@
+# Tests of solids (ffd_add_test calls).
