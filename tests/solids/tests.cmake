@@ -1,1 +1,3 @@
-# Tests of solids (ffd_add_test calls).
+# Tests of solids, per area.
+include(${CMAKE_CURRENT_LIST_DIR}/mesh.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/volume.cmake)

@@ -1,0 +1,1 @@
+# Mesh benchmarks: list(APPEND FFD_BENCH_SOLIDS_SOURCES mesh_bench.cpp) etc.

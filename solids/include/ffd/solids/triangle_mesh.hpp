@@ -1,0 +1,38 @@
+// A plain indexed triangle mesh: the CGAL-free exchange type between modules (CGAL's Surface_mesh stays
+// inside the mesh library's translation units). Vertices in world units; triangles index vertices,
+// counter-clockwise seen from outside (outward orientation).
+#pragma once
+
+#include "ffd/kernel/types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ffd::solids {
+
+struct TriangleMesh {
+  std::vector<kernel::Vec3> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+};
+
+/// Result of the solid checks on a triangle mesh (CGAL Polygon Mesh Processing).
+struct MeshCheck {
+  bool closed = false;
+  bool manifold = false;
+  bool outward = false;
+  std::size_t boundary_edges = 0;
+  std::size_t non_manifold_vertices = 0;
+  std::size_t self_intersections = 0;  ///< number of intersecting face pairs
+  std::size_t shells = 0;              ///< connected components
+  double volume = 0.0;                 ///< signed volume (positive when outward)
+  /// First problem found, for messages ("boundary edge between vertices 3 and 7 at (x, y, z)"); empty when ok.
+  std::string first_problem;
+  bool ok() const { return closed && manifold && outward && self_intersections == 0; }
+};
+
+/// Runs the checks above (defined in the mesh library).
+MeshCheck check_mesh(const TriangleMesh& mesh);
+
+}  // namespace ffd::solids

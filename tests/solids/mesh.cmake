@@ -1,0 +1,1 @@
+# Mesh-solid tests (ffd_add_test calls).

@@ -1,0 +1,1 @@
+# Implicit/VDB-solid tests (ffd_add_test calls).
