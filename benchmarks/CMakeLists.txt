@@ -1,8 +1,9 @@
-# Google Benchmark binaries (build/bin/bench_*); each also has a smoke run in CTest.
+# Google Benchmark binaries (build/bin/bench_*); each also has a smoke run in CTest. They link
+# benchmark_main: sources must not define BENCHMARK_MAIN().
 function(ffd_add_benchmark name)
   cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${B_SOURCES})
-  target_link_libraries(${name} PRIVATE benchmark::benchmark ${B_LIBS})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark benchmark::benchmark_main ${B_LIBS})
   if(FFD_BUILD_TESTS)
     add_test(NAME ${name}:smoke COMMAND ${name} --benchmark_min_time=0.001)
     set_tests_properties(${name}:smoke PROPERTIES ENVIRONMENT "FFD_BENCH_SMOKE=1" TIMEOUT 300)
