@@ -25,7 +25,8 @@ if(FFD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
 # OpenVDB ships only a Find module on Debian; it flips BUILD_SHARED_LIBS, so every add_library below
 # says STATIC or SHARED explicitly.

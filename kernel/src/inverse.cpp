@@ -1,0 +1,384 @@
+// Inverse map of a Bernstein stage (DESIGN.md §3). Batch path: Newton on (s,t,u) from the inverse of the
+// lattice's least-squares affine part, SIMD lanes (one point per lane), blocks over cores. Points whose
+// lanes do not converge inside the box take the robust scalar path: damped Newton with backtracking and
+// box clamping, then Bézier subdivision (the control-net hull of a sub-box bounds its image; sub-boxes
+// whose hull misses y are discarded), which also finds every preimage.
+#include "ffd/kernel/lattice.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace ffd::kernel {
+
+namespace {
+
+constexpr int kMaxBasis = kMaxDegree + 1;
+// Newton iterations in the SIMD path before handing a lane to the scalar path.
+constexpr int kLaneIterations = 10;
+// Slack (stu units) within which a converged preimage counts as inside the closed box.
+constexpr double kBoxSlack = 1e-10;
+// Leaf size of the subdivision search (stu units): below it the map is close to affine and Newton from
+// the leaf centre converges to the leaf's preimage.
+constexpr double kLeafSize = 1.0 / 32.0;
+// Two preimages closer than this (stu units) are the same.
+constexpr double kSamePreimage = 1e-8;
+
+struct NewtonOutcome {
+  Vec3 stu;
+  double residual;
+  int iterations;
+  bool converged;
+};
+
+// Damped Newton with backtracking line search on |F - y|, stu clamped to the box expanded by `clamp_slack`.
+NewtonOutcome damped_newton(const BernsteinLattice& L, const Vec3& y, Vec3 stu, double tol, int max_it,
+                            double clamp_slack) {
+  Vec3 f;
+  Mat3 D;
+  L.map_and_local_derivatives(stu, f, D);
+  double res = (f - y).norm();
+  int it = 0;
+  for (; it < max_it && res > tol; ++it) {
+    const Eigen::PartialPivLU<Mat3> lu(D);
+    Vec3 step = lu.solve(f - y);
+    if (!step.allFinite()) break;
+    double lambda = 1.0;
+    bool improved = false;
+    for (int ls = 0; ls < 30; ++ls) {
+      Vec3 cand = (stu - lambda * step).cwiseMax(Vec3::Constant(-clamp_slack)).cwiseMin(Vec3::Constant(1.0 + clamp_slack));
+      Vec3 fc;
+      Mat3 Dc;
+      L.map_and_local_derivatives(cand, fc, Dc);
+      const double rc = (fc - y).norm();
+      if (rc < res) {
+        stu = cand;
+        f = fc;
+        D = Dc;
+        res = rc;
+        improved = true;
+        break;
+      }
+      lambda *= 0.5;
+    }
+    if (!improved) break;
+  }
+  return {stu, res, it, res <= tol};
+}
+
+// Subdivision search for preimages of y over the sub-box [lo, hi] of stu with net V.
+void subdivide_search(const BernsteinLattice& L, const Vec3& y, double tol, const BernsteinVolume3& V,
+                      const Vec3& lo, const Vec3& hi, int depth, bool first_only, std::vector<Vec3>& found) {
+  Box3 hb = V.hull_bounds();
+  const Vec3 slack = Vec3::Constant(tol + 1e-12 * L.diameter());
+  if ((y.array() < (hb.lo - slack).array()).any() || (y.array() > (hb.hi + slack).array()).any()) return;
+  if (first_only && !found.empty()) return;
+  const Vec3 size = hi - lo;
+  if (size.maxCoeff() <= kLeafSize || depth >= 60) {
+    const Vec3 centre = 0.5 * (lo + hi);
+    const NewtonOutcome o = damped_newton(L, y, centre, tol, 60, kBoxSlack);
+    if (!o.converged) return;
+    // Accept only preimages in this leaf (expanded a little): neighbours report their own.
+    const Vec3 pad = 1e-6 * size;
+    if ((o.stu.array() < (lo - pad).array()).any() || (o.stu.array() > (hi + pad).array()).any()) {
+      // Converged outside the leaf: still a true preimage if inside the box; keep it (deduplicated).
+      if (!in_unit_cube(o.stu, kBoxSlack)) return;
+    }
+    for (const Vec3& f : found)
+      if ((f - o.stu).norm() < kSamePreimage) return;
+    found.push_back(o.stu);
+    return;
+  }
+  int dir = 0;
+  size.maxCoeff(&dir);
+  const auto halves = V.split(dir, 0.5);
+  Vec3 mid_hi = hi, mid_lo = lo;
+  mid_hi[dir] = 0.5 * (lo[dir] + hi[dir]);
+  mid_lo[dir] = mid_hi[dir];
+  subdivide_search(L, y, tol, halves.first, lo, mid_hi, depth + 1, first_only, found);
+  subdivide_search(L, y, tol, halves.second, mid_lo, hi, depth + 1, first_only, found);
+}
+
+// ---- SIMD Newton -----------------------------------------------------------------------------------------
+
+template <int W>
+inline void basis_deriv_lanes(int n, const double* t, double* b, double* db) {
+  // Degree n-1 first, derivative from it, then raise to degree n.
+  for (int w = 0; w < W; ++w) b[w] = 1.0;
+  for (int d = 1; d <= n - 1; ++d) {
+    double saved[W];
+    for (int w = 0; w < W; ++w) saved[w] = 0.0;
+    for (int i = 0; i < d; ++i)
+      for (int w = 0; w < W; ++w) {
+        const double tmp = b[i * W + w];
+        b[i * W + w] = saved[w] + (1.0 - t[w]) * tmp;
+        saved[w] = t[w] * tmp;
+      }
+    for (int w = 0; w < W; ++w) b[d * W + w] = saved[w];
+  }
+  const double nn = n;
+  for (int w = 0; w < W; ++w) db[w] = -nn * b[w];
+  for (int i = 1; i < n; ++i)
+    for (int w = 0; w < W; ++w) db[i * W + w] = nn * (b[(i - 1) * W + w] - b[i * W + w]);
+  for (int w = 0; w < W; ++w) db[n * W + w] = nn * b[(n - 1) * W + w];
+  double saved[W];
+  for (int w = 0; w < W; ++w) saved[w] = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int w = 0; w < W; ++w) {
+      const double tmp = b[i * W + w];
+      b[i * W + w] = saved[w] + (1.0 - t[w]) * tmp;
+      saved[w] = t[w] * tmp;
+    }
+  for (int w = 0; w < W; ++w) b[n * W + w] = saved[w];
+}
+
+struct NetSoA {
+  int l, m, n;
+  std::vector<double> px, py, pz;
+};
+
+// F and [Fs Ft Fu] for W lanes. f[3][W], d[9][W] with d[3*r + c] = dF_r / d(stu)_c.
+template <int W>
+inline void eval_lanes(const NetSoA& N, const double* s, const double* t, const double* u, double (*f)[W],
+                       double (*d)[W]) {
+  alignas(64) double bs[kMaxBasis * W], ds[kMaxBasis * W], bt[kMaxBasis * W], dt[kMaxBasis * W],
+      bu[kMaxBasis * W], du[kMaxBasis * W];
+  basis_deriv_lanes<W>(N.l, s, bs, ds);
+  basis_deriv_lanes<W>(N.m, t, bt, dt);
+  basis_deriv_lanes<W>(N.n, u, bu, du);
+  for (int c = 0; c < 3; ++c)
+    for (int w = 0; w < W; ++w) f[c][w] = 0.0;
+  for (int c = 0; c < 9; ++c)
+    for (int w = 0; w < W; ++w) d[c][w] = 0.0;
+  const double* P[3] = {N.px.data(), N.py.data(), N.pz.data()};
+  int p0 = 0;
+  for (int i = 0; i <= N.l; ++i) {
+    alignas(64) double a[3][W] = {}, at[3][W] = {}, au[3][W] = {};
+    for (int j = 0; j <= N.m; ++j, p0 += N.n + 1) {
+      alignas(64) double q[3][W] = {}, qu[3][W] = {};
+      for (int k = 0; k <= N.n; ++k) {
+        const double* b = bu + k * W;
+        const double* db = du + k * W;
+        for (int c = 0; c < 3; ++c) {
+          const double pc = P[c][p0 + k];
+          for (int w = 0; w < W; ++w) {
+            q[c][w] += b[w] * pc;
+            qu[c][w] += db[w] * pc;
+          }
+        }
+      }
+      const double* b = bt + j * W;
+      const double* db = dt + j * W;
+      for (int c = 0; c < 3; ++c)
+        for (int w = 0; w < W; ++w) {
+          a[c][w] += b[w] * q[c][w];
+          at[c][w] += db[w] * q[c][w];
+          au[c][w] += b[w] * qu[c][w];
+        }
+    }
+    const double* b = bs + i * W;
+    const double* db = ds + i * W;
+    for (int c = 0; c < 3; ++c)
+      for (int w = 0; w < W; ++w) {
+        f[c][w] += b[w] * a[c][w];
+        d[3 * c][w] += db[w] * a[c][w];
+        d[3 * c + 1][w] += b[w] * at[c][w];
+        d[3 * c + 2][w] += b[w] * au[c][w];
+      }
+  }
+}
+
+}  // namespace
+
+BernsteinStage::BernsteinStage(BernsteinLattice lattice, std::string name)
+    : lattice_(std::move(lattice)), name_(std::move(name)) {
+  rebuild();
+}
+
+void BernsteinStage::set_lattice(BernsteinLattice lattice) {
+  lattice_ = std::move(lattice);
+  rebuild();
+}
+
+void BernsteinStage::rebuild() {
+  local_ = lattice_.rest_layers().is_local();
+  // Start of Newton: stu0 = M^-1 (A^-1 (y - b) - X0) with F ≈ A x + b the least-squares affine part.
+  Mat3 A;
+  Vec3 b;
+  lattice_.affine_part(A, b);
+  if (std::abs(A.determinant()) < 1e-300 || !A.allFinite()) A = Mat3::Identity(), b = Vec3::Zero();
+  const Mat3 Ainv = A.inverse();
+  start_A_ = lattice_.frame().inverse_axes() * Ainv;
+  start_b_ = b + A * lattice_.frame().origin();
+}
+
+void BernsteinStage::map_and_jacobian(const Vec3& x, Vec3& y, Mat3& J) const {
+  const Vec3 stu = lattice_.frame().to_local(x);
+  if (!in_unit_cube(stu)) {
+    y = x;
+    J = Mat3::Identity();
+    return;
+  }
+  Mat3 D;
+  lattice_.map_and_local_derivatives(stu, y, D);
+  J = D * lattice_.frame().inverse_axes();
+}
+
+InverseResult BernsteinStage::inverse(const Vec3& y, const InverseOptions& options) const {
+  InverseResult r;
+  const double tol = options.tolerance_rel * lattice_.diameter();
+  const Frame& fr = lattice_.frame();
+  if (!y.allFinite()) return r;
+  if (local_ && !in_unit_cube(fr.to_local(y))) {
+    // A certified local lattice maps its box onto itself; outside it is the identity.
+    r.point = y;
+    r.status = InverseStatus::Identity;
+    r.residual = 0.0;
+    return r;
+  }
+  const Vec3 stu0 = start_A_ * (y - start_b_);
+  NewtonOutcome o = damped_newton(lattice_, y, stu0.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()), tol,
+                                  options.max_newton_iterations, kBoxSlack);
+  r.iterations = o.iterations;
+  if (!o.converged && options.subdivision_fallback) {
+    std::vector<Vec3> found;
+    subdivide_search(lattice_, y, tol, lattice_.as_volume(), Vec3::Zero(), Vec3::Ones(), 0, true, found);
+    if (!found.empty()) {
+      o.stu = found.front();
+      o.residual = (lattice_.map_local(o.stu) - y).norm();
+      o.converged = o.residual <= tol;
+    }
+  }
+  if (o.converged && in_unit_cube(o.stu, kBoxSlack)) {
+    r.point = fr.to_world(o.stu.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()));
+    r.residual = o.residual;
+    r.status = InverseStatus::Converged;
+    return r;
+  }
+  if (!local_) {
+    r.status = InverseStatus::NoPreimage;
+    return r;
+  }
+  r.status = options.subdivision_fallback ? InverseStatus::Failed : InverseStatus::Failed;
+  return r;
+}
+
+std::vector<Vec3> BernsteinStage::all_preimages(const Vec3& y, const InverseOptions& options) const {
+  std::vector<Vec3> found;
+  const double tol = options.tolerance_rel * lattice_.diameter();
+  subdivide_search(lattice_, y, tol, lattice_.as_volume(), Vec3::Zero(), Vec3::Ones(), 0, false, found);
+  std::vector<Vec3> world;
+  world.reserve(found.size());
+  for (const Vec3& stu : found) world.push_back(lattice_.frame().to_world(stu.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones())));
+  return world;
+}
+
+void BernsteinStage::inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
+                             const InverseOptions& options) const {
+  constexpr int W = 8;
+  NetSoA N;
+  N.l = lattice_.degree()[0];
+  N.m = lattice_.degree()[1];
+  N.n = lattice_.degree()[2];
+  const int np = lattice_.num_control_points();
+  N.px.resize(np);
+  N.py.resize(np);
+  N.pz.resize(np);
+  for (int q = 0; q < np; ++q) {
+    N.px[q] = lattice_.control_points()[q][0];
+    N.py[q] = lattice_.control_points()[q][1];
+    N.pz[q] = lattice_.control_points()[q][2];
+  }
+  const double tol = options.tolerance_rel * lattice_.diameter();
+  const double tol2 = tol * tol;
+  const Mat3 Minv = lattice_.frame().inverse_axes();
+  const Vec3 X0 = lattice_.frame().origin();
+  const Mat3 SA = start_A_;
+  const Vec3 SB = start_b_;
+
+  auto block = [&](std::size_t first, int count) {
+    alignas(64) double yx[W], yy[W], yz[W], s[W], t[W], u[W];
+    alignas(64) unsigned char active[W], done[W];
+    for (int w = 0; w < W; ++w) {
+      const std::size_t p = first + std::min(w, count - 1);
+      yx[w] = in[3 * p];
+      yy[w] = in[3 * p + 1];
+      yz[w] = in[3 * p + 2];
+    }
+    for (int w = 0; w < W; ++w) {
+      const Vec3 y(yx[w], yy[w], yz[w]);
+      const Vec3 loc = Minv * (y - X0);
+      const bool outside = !in_unit_cube(loc);
+      active[w] = !(local_ && outside) && y.allFinite();
+      done[w] = 0;
+      const Vec3 s0 = (SA * (y - SB)).cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones());
+      s[w] = s0[0];
+      t[w] = s0[1];
+      u[w] = s0[2];
+    }
+    alignas(64) double f[3][W], d[9][W];
+    for (int it = 0; it < kLaneIterations; ++it) {
+      eval_lanes<W>(N, s, t, u, f, d);
+      bool all = true;
+      for (int w = 0; w < W; ++w) {
+        const double rx = f[0][w] - yx[w], ry = f[1][w] - yy[w], rz = f[2][w] - yz[w];
+        const double r2 = rx * rx + ry * ry + rz * rz;
+        const bool conv = r2 <= tol2;
+        done[w] = conv;
+        all &= conv || !active[w];
+        // Newton step: solve D δ = r by the adjugate (Cramer).
+        const double a = d[0][w], b = d[1][w], c = d[2][w], e = d[3][w], g = d[4][w], h = d[5][w], k = d[6][w],
+                     m = d[7][w], q = d[8][w];
+        const double c00 = g * q - h * m, c01 = h * k - e * q, c02 = e * m - g * k;
+        const double det = a * c00 + b * c01 + c * c02;
+        const double inv = conv ? 0.0 : 1.0 / det;
+        const double c10 = c * m - b * q, c11 = a * q - c * k, c12 = b * k - a * m;
+        const double c20 = b * h - c * g, c21 = c * e - a * h, c22 = a * g - b * e;
+        const double ds_ = (c00 * rx + c10 * ry + c20 * rz) * inv;
+        const double dt_ = (c01 * rx + c11 * ry + c21 * rz) * inv;
+        const double du_ = (c02 * rx + c12 * ry + c22 * rz) * inv;
+        // Clamp to a slightly enlarged box: the polynomial is defined everywhere, and clamping keeps
+        // far-off iterates from diverging.
+        s[w] = std::min(1.25, std::max(-0.25, s[w] - ds_));
+        t[w] = std::min(1.25, std::max(-0.25, t[w] - dt_));
+        u[w] = std::min(1.25, std::max(-0.25, u[w] - du_));
+      }
+      if (all) break;
+    }
+    for (int w = 0; w < count; ++w) {
+      const std::size_t p = first + w;
+      const Vec3 y(yx[w], yy[w], yz[w]);
+      const Vec3 stu(s[w], t[w], u[w]);
+      if (!active[w]) {
+        const bool ok = y.allFinite();
+        for (int c = 0; c < 3; ++c) out[3 * p + c] = ok ? y[c] : std::numeric_limits<double>::quiet_NaN();
+        if (status) status[p] = ok ? InverseStatus::Identity : InverseStatus::Failed;
+        continue;
+      }
+      if (done[w] && in_unit_cube(stu, kBoxSlack)) {
+        // The residual test was made before the last update; the update is tiny, keep the point it tested.
+        const Vec3 x = lattice_.frame().to_world(stu.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()));
+        for (int c = 0; c < 3; ++c) out[3 * p + c] = x[c];
+        if (status) status[p] = InverseStatus::Converged;
+        continue;
+      }
+      const InverseResult r = inverse(y, options);
+      for (int c = 0; c < 3; ++c) out[3 * p + c] = r.point[c];
+      if (status) status[p] = r.status;
+    }
+  };
+
+  const std::size_t blocks = (n + W - 1) / W;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      const std::size_t first = b * W;
+      block(first, static_cast<int>(std::min<std::size_t>(W, n - first)));
+    }
+  });
+}
+
+}  // namespace ffd::kernel

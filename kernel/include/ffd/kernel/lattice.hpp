@@ -69,10 +69,13 @@ class BernsteinLattice {
 
   /// det of the world Jacobian as an exact Bernstein polynomial in stu, degree (3l-1, 3m-1, 3n-1).
   BernsteinPoly3 det_jacobian_polynomial() const;
-  /// Rounding-error bound companion of det_jacobian_polynomial(): the same computation on absolute values,
-  /// so that |computed - exact| <= kDetRoundingFactor * eps * abs_poly coefficient-wise.
+  /// Rounding-error companion of det_jacobian_polynomial(): the same computation on absolute values, so
+  /// that |computed - exact| <= det_rounding_factor() * eps * abs_poly, coefficient-wise.
   BernsteinPoly3 det_jacobian_abs_polynomial() const;
-  static constexpr double kDetRoundingFactor = 256.0;
+  /// Both at once (the product work is shared); `abs_poly` may be null.
+  BernsteinPoly3 det_jacobian_polynomial(BernsteinPoly3* abs_poly) const;
+  /// The gamma_n-style factor of the bound above: the longest chain of roundings in the computation.
+  double det_rounding_factor() const;
 
   /// The lattice's control net as a vector Bernstein volume (for subdivision).
   BernsteinVolume3 as_volume() const;
