@@ -1,1 +1,5 @@
-# Tests of kernel (ffd_add_test calls).
+# Tests of kernel (ffd_add_test calls): every optimised path against the naive reference in tests/support.
+ffd_add_test(ffd_test_kernel
+  SOURCES
+    ${CMAKE_CURRENT_LIST_DIR}/bernstein_test.cpp
+  LIBS ffd_kernel)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace ffd::test {
 namespace {
@@ -33,6 +34,14 @@ Mat3 reference_inverse(const Mat3& a) {
 
 double reference_binomial(int n, int k) {
   if (k < 0 || k > n) return 0.0;
+  if (n <= 62) {
+    // Pascal's triangle in exact integers (C(62,31) < 2^63), rounded once to double.
+    std::uint64_t row[63] = {1};
+    for (int r = 1; r <= n; ++r) {
+      for (int q = r; q > 0; --q) row[q] += row[q - 1];
+    }
+    return static_cast<double>(row[k]);
+  }
   double c = 1.0;
   for (int q = 1; q <= k; ++q) c = c * static_cast<double>(n - k + q) / static_cast<double>(q);
   return std::round(c);
