@@ -104,36 +104,42 @@ void subdivide_search(const BernsteinLattice& L, const Vec3& y, double tol, cons
 }
 
 // ---- SIMD Newton -----------------------------------------------------------------------------------------
+// GCC/Clang vector extensions: one value per lane, 8 doubles (one 512-bit register with FFD_NATIVE; the
+// compiler splits it on narrower targets).
 
-template <int W>
-inline void basis_deriv_lanes(int n, const double* t, double* b, double* db) {
-  // Degree n-1 first, derivative from it, then raise to degree n.
-  for (int w = 0; w < W; ++w) b[w] = 1.0;
+constexpr int kLanes = 8;
+typedef double VD __attribute__((vector_size(8 * kLanes)));
+typedef long VL __attribute__((vector_size(8 * kLanes)));
+
+inline VD splat(double v) { return VD{} + v; }
+// A NaN in `a` yields `b`: a singular Newton step lands on the clamp bound instead of poisoning the lane.
+inline VD vmin(VD a, VD b) { return a < b ? a : b; }
+inline VD vmax(VD a, VD b) { return a > b ? a : b; }
+
+// Bernstein basis of degree n and its derivative, per lane.
+inline void basis_deriv_lanes(int n, VD t, VD* b, VD* db) {
+  const VD s = 1.0 - t;
+  b[0] = splat(1.0);
   for (int d = 1; d <= n - 1; ++d) {
-    double saved[W];
-    for (int w = 0; w < W; ++w) saved[w] = 0.0;
-    for (int i = 0; i < d; ++i)
-      for (int w = 0; w < W; ++w) {
-        const double tmp = b[i * W + w];
-        b[i * W + w] = saved[w] + (1.0 - t[w]) * tmp;
-        saved[w] = t[w] * tmp;
-      }
-    for (int w = 0; w < W; ++w) b[d * W + w] = saved[w];
+    VD saved = splat(0.0);
+    for (int i = 0; i < d; ++i) {
+      const VD tmp = b[i];
+      b[i] = saved + s * tmp;
+      saved = t * tmp;
+    }
+    b[d] = saved;
   }
   const double nn = n;
-  for (int w = 0; w < W; ++w) db[w] = -nn * b[w];
-  for (int i = 1; i < n; ++i)
-    for (int w = 0; w < W; ++w) db[i * W + w] = nn * (b[(i - 1) * W + w] - b[i * W + w]);
-  for (int w = 0; w < W; ++w) db[n * W + w] = nn * b[(n - 1) * W + w];
-  double saved[W];
-  for (int w = 0; w < W; ++w) saved[w] = 0.0;
-  for (int i = 0; i < n; ++i)
-    for (int w = 0; w < W; ++w) {
-      const double tmp = b[i * W + w];
-      b[i * W + w] = saved[w] + (1.0 - t[w]) * tmp;
-      saved[w] = t[w] * tmp;
-    }
-  for (int w = 0; w < W; ++w) b[n * W + w] = saved[w];
+  db[0] = -nn * b[0];
+  for (int i = 1; i < n; ++i) db[i] = nn * (b[i - 1] - b[i]);
+  db[n] = nn * b[n - 1];
+  VD saved = splat(0.0);
+  for (int i = 0; i < n; ++i) {
+    const VD tmp = b[i];
+    b[i] = saved + s * tmp;
+    saved = t * tmp;
+  }
+  b[n] = saved;
 }
 
 struct NetSoA {
@@ -141,54 +147,38 @@ struct NetSoA {
   std::vector<double> px, py, pz;
 };
 
-// F and [Fs Ft Fu] for W lanes. f[3][W], d[9][W] with d[3*r + c] = dF_r / d(stu)_c.
-template <int W>
-inline void eval_lanes(const NetSoA& N, const double* s, const double* t, const double* u, double (*f)[W],
-                       double (*d)[W]) {
-  alignas(64) double bs[kMaxBasis * W], ds[kMaxBasis * W], bt[kMaxBasis * W], dt[kMaxBasis * W],
-      bu[kMaxBasis * W], du[kMaxBasis * W];
-  basis_deriv_lanes<W>(N.l, s, bs, ds);
-  basis_deriv_lanes<W>(N.m, t, bt, dt);
-  basis_deriv_lanes<W>(N.n, u, bu, du);
-  for (int c = 0; c < 3; ++c)
-    for (int w = 0; w < W; ++w) f[c][w] = 0.0;
-  for (int c = 0; c < 9; ++c)
-    for (int w = 0; w < W; ++w) d[c][w] = 0.0;
-  const double* P[3] = {N.px.data(), N.py.data(), N.pz.data()};
-  int p0 = 0;
+// F and [Fs Ft Fu] per lane: f[c] = F_c, d[3*c + a] = dF_c / d(stu)_a. Hierarchical contraction k → j → i.
+inline void eval_lanes(const NetSoA& N, VD s, VD t, VD u, VD* f, VD* d) {
+  VD bs[kMaxBasis], ds[kMaxBasis], bt[kMaxBasis], dt[kMaxBasis], bu[kMaxBasis], du[kMaxBasis];
+  basis_deriv_lanes(N.l, s, bs, ds);
+  basis_deriv_lanes(N.m, t, bt, dt);
+  basis_deriv_lanes(N.n, u, bu, du);
+  for (int c = 0; c < 3; ++c) f[c] = splat(0.0);
+  for (int c = 0; c < 9; ++c) d[c] = splat(0.0);
+  const double* PX = N.px.data();
+  const double* PY = N.py.data();
+  const double* PZ = N.pz.data();
+  int p = 0;
   for (int i = 0; i <= N.l; ++i) {
-    alignas(64) double a[3][W] = {}, at[3][W] = {}, au[3][W] = {};
-    for (int j = 0; j <= N.m; ++j, p0 += N.n + 1) {
-      alignas(64) double q[3][W] = {}, qu[3][W] = {};
-      for (int k = 0; k <= N.n; ++k) {
-        const double* b = bu + k * W;
-        const double* db = du + k * W;
-        for (int c = 0; c < 3; ++c) {
-          const double pc = P[c][p0 + k];
-          for (int w = 0; w < W; ++w) {
-            q[c][w] += b[w] * pc;
-            qu[c][w] += db[w] * pc;
-          }
-        }
+    VD ax{}, ay{}, az{}, atx{}, aty{}, atz{}, aux{}, auy{}, auz{};
+    for (int j = 0; j <= N.m; ++j) {
+      VD qx{}, qy{}, qz{}, qux{}, quy{}, quz{};
+      for (int k = 0; k <= N.n; ++k, ++p) {
+        qx += bu[k] * PX[p];
+        qy += bu[k] * PY[p];
+        qz += bu[k] * PZ[p];
+        qux += du[k] * PX[p];
+        quy += du[k] * PY[p];
+        quz += du[k] * PZ[p];
       }
-      const double* b = bt + j * W;
-      const double* db = dt + j * W;
-      for (int c = 0; c < 3; ++c)
-        for (int w = 0; w < W; ++w) {
-          a[c][w] += b[w] * q[c][w];
-          at[c][w] += db[w] * q[c][w];
-          au[c][w] += b[w] * qu[c][w];
-        }
+      ax += bt[j] * qx, ay += bt[j] * qy, az += bt[j] * qz;
+      atx += dt[j] * qx, aty += dt[j] * qy, atz += dt[j] * qz;
+      aux += bt[j] * qux, auy += bt[j] * quy, auz += bt[j] * quz;
     }
-    const double* b = bs + i * W;
-    const double* db = ds + i * W;
-    for (int c = 0; c < 3; ++c)
-      for (int w = 0; w < W; ++w) {
-        f[c][w] += b[w] * a[c][w];
-        d[3 * c][w] += db[w] * a[c][w];
-        d[3 * c + 1][w] += b[w] * at[c][w];
-        d[3 * c + 2][w] += b[w] * au[c][w];
-      }
+    f[0] += bs[i] * ax, f[1] += bs[i] * ay, f[2] += bs[i] * az;
+    d[0] += ds[i] * ax, d[3] += ds[i] * ay, d[6] += ds[i] * az;
+    d[1] += bs[i] * atx, d[4] += bs[i] * aty, d[7] += bs[i] * atz;
+    d[2] += bs[i] * aux, d[5] += bs[i] * auy, d[8] += bs[i] * auz;
   }
 }
 
@@ -279,7 +269,7 @@ std::vector<Vec3> BernsteinStage::all_preimages(const Vec3& y, const InverseOpti
 
 void BernsteinStage::inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
                              const InverseOptions& options) const {
-  constexpr int W = 8;
+  constexpr int W = kLanes;
   NetSoA N;
   N.l = lattice_.degree()[0];
   N.m = lattice_.degree()[1];
@@ -301,53 +291,39 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
   const Vec3 SB = start_b_;
 
   auto block = [&](std::size_t first, int count) {
-    alignas(64) double yx[W], yy[W], yz[W], s[W], t[W], u[W];
-    alignas(64) unsigned char active[W], done[W];
+    VD yx, yy, yz, s, t, u;
+    bool active[W];
     for (int w = 0; w < W; ++w) {
       const std::size_t p = first + std::min(w, count - 1);
-      yx[w] = in[3 * p];
-      yy[w] = in[3 * p + 1];
-      yz[w] = in[3 * p + 2];
-    }
-    for (int w = 0; w < W; ++w) {
-      const Vec3 y(yx[w], yy[w], yz[w]);
-      const Vec3 loc = Minv * (y - X0);
-      const bool outside = !in_unit_cube(loc);
+      const Vec3 y(in[3 * p], in[3 * p + 1], in[3 * p + 2]);
+      yx[w] = y[0], yy[w] = y[1], yz[w] = y[2];
+      const bool outside = !in_unit_cube(Minv * (y - X0));
       active[w] = !(local_ && outside) && y.allFinite();
-      done[w] = 0;
       const Vec3 s0 = (SA * (y - SB)).cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones());
-      s[w] = s0[0];
-      t[w] = s0[1];
-      u[w] = s0[2];
+      s[w] = s0[0], t[w] = s0[1], u[w] = s0[2];
     }
-    alignas(64) double f[3][W], d[9][W];
+    VL done{};
+    VD f[3], d[9];
+    const VD lo = splat(-0.25), hi = splat(1.25);
     for (int it = 0; it < kLaneIterations; ++it) {
-      eval_lanes<W>(N, s, t, u, f, d);
+      eval_lanes(N, s, t, u, f, d);
+      const VD rx = f[0] - yx, ry = f[1] - yy, rz = f[2] - yz;
+      done = (rx * rx + ry * ry + rz * rz) <= tol2;
       bool all = true;
-      for (int w = 0; w < W; ++w) {
-        const double rx = f[0][w] - yx[w], ry = f[1][w] - yy[w], rz = f[2][w] - yz[w];
-        const double r2 = rx * rx + ry * ry + rz * rz;
-        const bool conv = r2 <= tol2;
-        done[w] = conv;
-        all &= conv || !active[w];
-        // Newton step: solve D δ = r by the adjugate (Cramer).
-        const double a = d[0][w], b = d[1][w], c = d[2][w], e = d[3][w], g = d[4][w], h = d[5][w], k = d[6][w],
-                     m = d[7][w], q = d[8][w];
-        const double c00 = g * q - h * m, c01 = h * k - e * q, c02 = e * m - g * k;
-        const double det = a * c00 + b * c01 + c * c02;
-        const double inv = conv ? 0.0 : 1.0 / det;
-        const double c10 = c * m - b * q, c11 = a * q - c * k, c12 = b * k - a * m;
-        const double c20 = b * h - c * g, c21 = c * e - a * h, c22 = a * g - b * e;
-        const double ds_ = (c00 * rx + c10 * ry + c20 * rz) * inv;
-        const double dt_ = (c01 * rx + c11 * ry + c21 * rz) * inv;
-        const double du_ = (c02 * rx + c12 * ry + c22 * rz) * inv;
-        // Clamp to a slightly enlarged box: the polynomial is defined everywhere, and clamping keeps
-        // far-off iterates from diverging.
-        s[w] = std::min(1.25, std::max(-0.25, s[w] - ds_));
-        t[w] = std::min(1.25, std::max(-0.25, t[w] - dt_));
-        u[w] = std::min(1.25, std::max(-0.25, u[w] - du_));
-      }
+      for (int w = 0; w < W; ++w) all &= done[w] != 0 || !active[w];
       if (all) break;
+      // Newton step: solve D δ = r by the adjugate (Cramer); converged lanes keep their point.
+      const VD a = d[0], b = d[1], c = d[2], e = d[3], g = d[4], h = d[5], k = d[6], m = d[7], q = d[8];
+      const VD c00 = g * q - h * m, c01 = h * k - e * q, c02 = e * m - g * k;
+      const VD c10 = c * m - b * q, c11 = a * q - c * k, c12 = b * k - a * m;
+      const VD c20 = b * h - c * g, c21 = c * e - a * h, c22 = a * g - b * e;
+      const VD det = a * c00 + b * c01 + c * c02;
+      const VD inv = done ? splat(0.0) : 1.0 / det;
+      // Clamp to a slightly enlarged box: the polynomial is defined everywhere, and clamping keeps
+      // far-off iterates from diverging (a NaN from a singular step clamps to the bounds).
+      s = vmin(vmax(s - (c00 * rx + c10 * ry + c20 * rz) * inv, lo), hi);
+      t = vmin(vmax(t - (c01 * rx + c11 * ry + c21 * rz) * inv, lo), hi);
+      u = vmin(vmax(u - (c02 * rx + c12 * ry + c22 * rz) * inv, lo), hi);
     }
     for (int w = 0; w < count; ++w) {
       const std::size_t p = first + w;
@@ -360,7 +336,6 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
         continue;
       }
       if (done[w] && in_unit_cube(stu, kBoxSlack)) {
-        // The residual test was made before the last update; the update is tiny, keep the point it tested.
         const Vec3 x = lattice_.frame().to_world(stu.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()));
         for (int c = 0; c < 3; ++c) out[3 * p + c] = x[c];
         if (status) status[p] = InverseStatus::Converged;

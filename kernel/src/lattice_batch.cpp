@@ -21,6 +21,13 @@ struct BatchData {
   T minv[9];
   int l, m, n;
   std::vector<T> px, py, pz;  // control points, k fastest
+  // Displacement form for lattices where few control points moved (local edits): F = x + sum B D.
+  struct Moved {
+    int i, j, k;
+    T d[3];
+  };
+  std::vector<Moved> moved;
+  bool sparse = false;
 };
 
 template <class T>
@@ -41,94 +48,108 @@ BatchData<T> make_batch_data(const BernsteinLattice& L) {
     d.py[q] = T(L.control_points()[q][1]);
     d.pz[q] = T(L.control_points()[q][2]);
   }
+  for (int i = 0; i <= d.l; ++i)
+    for (int j = 0; j <= d.m; ++j)
+      for (int k = 0; k <= d.n; ++k) {
+        const Vec3 disp = L.displacement(i, j, k);
+        if (disp != Vec3::Zero()) d.moved.push_back({i, j, k, {T(disp[0]), T(disp[1]), T(disp[2])}});
+      }
+  // The sparse form costs about 5 multiply-adds per moved point against 3 per control point for the full
+  // contraction; its sum starts from x exactly, so it is also the more accurate of the two.
+  d.sparse = 5 * d.moved.size() < 3 * static_cast<std::size_t>(np);
   return d;
 }
 
-// Bernstein basis of degree n for W lanes: b[i*W + w] = B_i^n(t[w]).
-template <class T, int W>
-inline void basis_lanes(int n, const T* t, T* b) {
-  for (int w = 0; w < W; ++w) b[w] = T(1);
+// One lane per point: GCC/Clang vector extensions of 64 bytes (8 doubles or 16 floats, one 512-bit register
+// with FFD_NATIVE; split by the compiler on narrower targets).
+template <class T>
+struct LaneType {
+  typedef T type __attribute__((vector_size(64)));
+};
+
+// Bernstein basis of degree n per lane.
+template <class V, class T>
+inline void basis_lanes(int n, V t, V* b) {
+  const V s = T(1) - t;
+  b[0] = V{} + T(1);
   for (int d = 1; d <= n; ++d) {
-    T saved[W];
-    for (int w = 0; w < W; ++w) saved[w] = T(0);
+    V saved = V{};
     for (int i = 0; i < d; ++i) {
-      T* bi = b + i * W;
-      for (int w = 0; w < W; ++w) {
-        const T tmp = bi[w];
-        bi[w] = saved[w] + (T(1) - t[w]) * tmp;
-        saved[w] = t[w] * tmp;
-      }
+      const V tmp = b[i];
+      b[i] = saved + s * tmp;
+      saved = t * tmp;
     }
-    for (int w = 0; w < W; ++w) b[d * W + w] = saved[w];
+    b[d] = saved;
   }
 }
 
 // Maps W points (AoS in/out, may alias). Lanes outside the box keep their input.
 template <class T, int W>
 inline void map_block(const BatchData<T>& D, const T* in, T* out) {
-  alignas(64) T x[W], y[W], z[W], s[W], t[W], u[W];
+  using V = typename LaneType<T>::type;
+  V x, y, z;
   for (int w = 0; w < W; ++w) {
     x[w] = in[3 * w];
     y[w] = in[3 * w + 1];
     z[w] = in[3 * w + 2];
   }
-  for (int w = 0; w < W; ++w) {
-    const T dx = x[w] - D.origin[0], dy = y[w] - D.origin[1], dz = z[w] - D.origin[2];
-    s[w] = D.minv[0] * dx + D.minv[1] * dy + D.minv[2] * dz;
-    t[w] = D.minv[3] * dx + D.minv[4] * dy + D.minv[5] * dz;
-    u[w] = D.minv[6] * dx + D.minv[7] * dy + D.minv[8] * dz;
-  }
+  const V dx = x - D.origin[0], dy = y - D.origin[1], dz = z - D.origin[2];
+  const V s = D.minv[0] * dx + D.minv[1] * dy + D.minv[2] * dz;
+  const V t = D.minv[3] * dx + D.minv[4] * dy + D.minv[5] * dz;
+  const V u = D.minv[6] * dx + D.minv[7] * dy + D.minv[8] * dz;
+  const auto inside = (s >= T(0)) & (s <= T(1)) & (t >= T(0)) & (t <= T(1)) & (u >= T(0)) & (u <= T(1));
   bool any_inside = false;
-  alignas(64) unsigned char inside[W];
-  for (int w = 0; w < W; ++w) {
-    inside[w] = s[w] >= T(0) && s[w] <= T(1) && t[w] >= T(0) && t[w] <= T(1) && u[w] >= T(0) && u[w] <= T(1);
-    any_inside |= inside[w] != 0;
-  }
+  for (int w = 0; w < W; ++w) any_inside |= inside[w] != 0;
   if (!any_inside) {
     if (in != out)
       for (int q = 0; q < 3 * W; ++q) out[q] = in[q];
     return;
   }
-  alignas(64) T bs[kMaxBasis * W], bt[kMaxBasis * W], bu[kMaxBasis * W];
-  basis_lanes<T, W>(D.l, s, bs);
-  basis_lanes<T, W>(D.m, t, bt);
-  basis_lanes<T, W>(D.n, u, bu);
-  alignas(64) T fx[W] = {}, fy[W] = {}, fz[W] = {};
-  const T* PX = D.px.data();
-  const T* PY = D.py.data();
-  const T* PZ = D.pz.data();
-  int p = 0;
-  for (int i = 0; i <= D.l; ++i) {
-    alignas(64) T ax[W] = {}, ay[W] = {}, az[W] = {};
-    for (int j = 0; j <= D.m; ++j) {
-      alignas(64) T qx[W] = {}, qy[W] = {}, qz[W] = {};
-      for (int k = 0; k <= D.n; ++k, ++p) {
-        const T cx = PX[p], cy = PY[p], cz = PZ[p];
-        const T* b = bu + k * W;
-        for (int w = 0; w < W; ++w) {
-          qx[w] += b[w] * cx;
-          qy[w] += b[w] * cy;
-          qz[w] += b[w] * cz;
-        }
-      }
-      const T* b = bt + j * W;
-      for (int w = 0; w < W; ++w) {
-        ax[w] += b[w] * qx[w];
-        ay[w] += b[w] * qy[w];
-        az[w] += b[w] * qz[w];
-      }
+  V bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis];
+  basis_lanes<V, T>(D.l, s, bs);
+  basis_lanes<V, T>(D.m, t, bt);
+  basis_lanes<V, T>(D.n, u, bu);
+  V fx{}, fy{}, fz{};
+  if (D.sparse) {
+    // F = x + sum over moved control points of B_ijk D_ijk (linear precision: sum B_ijk P0_ijk = x).
+    fx = x, fy = y, fz = z;
+    for (std::size_t q = 0; q < D.moved.size(); ++q) {
+      const auto& mv = D.moved[q];
+      const V b = bs[mv.i] * bt[mv.j] * bu[mv.k];
+      fx += b * mv.d[0];
+      fy += b * mv.d[1];
+      fz += b * mv.d[2];
     }
-    const T* b = bs + i * W;
-    for (int w = 0; w < W; ++w) {
-      fx[w] += b[w] * ax[w];
-      fy[w] += b[w] * ay[w];
-      fz[w] += b[w] * az[w];
+  } else {
+    const T* PX = D.px.data();
+    const T* PY = D.py.data();
+    const T* PZ = D.pz.data();
+    int p = 0;
+    for (int i = 0; i <= D.l; ++i) {
+      V ax{}, ay{}, az{};
+      for (int j = 0; j <= D.m; ++j) {
+        V qx{}, qy{}, qz{};
+        for (int k = 0; k <= D.n; ++k, ++p) {
+          qx += bu[k] * PX[p];
+          qy += bu[k] * PY[p];
+          qz += bu[k] * PZ[p];
+        }
+        ax += bt[j] * qx;
+        ay += bt[j] * qy;
+        az += bt[j] * qz;
+      }
+      fx += bs[i] * ax;
+      fy += bs[i] * ay;
+      fz += bs[i] * az;
     }
   }
+  fx = inside ? fx : x;
+  fy = inside ? fy : y;
+  fz = inside ? fz : z;
   for (int w = 0; w < W; ++w) {
-    out[3 * w] = inside[w] ? fx[w] : x[w];
-    out[3 * w + 1] = inside[w] ? fy[w] : y[w];
-    out[3 * w + 2] = inside[w] ? fz[w] : z[w];
+    out[3 * w] = fx[w];
+    out[3 * w + 1] = fy[w];
+    out[3 * w + 2] = fz[w];
   }
 }
 
