@@ -34,7 +34,7 @@ struct CertifyOptions {
   /// Maximum de Casteljau subdivision depth (number of halvings along one path).
   int max_depth = 24;
   /// Maximum number of sub-boxes examined before answering `undecided`.
-  long max_boxes = 200000;
+  long max_boxes = 20000;
   /// Stop collecting folds after this many.
   int max_folds = 16;
   /// Number of boundary samples per face edge used to look for a witness of non-injectivity.
