@@ -3,4 +3,5 @@ ffd_add_test(ffd_test_kernel
   SOURCES
     ${CMAKE_CURRENT_LIST_DIR}/bernstein_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/lattice_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/certificate_test.cpp
   LIBS ffd_kernel)
