@@ -441,6 +441,9 @@ class StackReader {
 
 void append_number(std::string& out, double v) { out += json(v).dump(); }
 
+/// A JSON string literal; bytes that are not UTF-8 become U+FFFD rather than making dump throw.
+std::string quoted(const std::string& s) { return json(s).dump(-1, ' ', false, json::error_handler_t::replace); }
+
 void append_vec3(std::string& out, const Vec3& v) {
   out += '[';
   append_number(out, v.x());
@@ -471,9 +474,9 @@ kernel::DeformationStack read_stack(const std::string& path) {
 
 std::string stack_to_json(const kernel::DeformationStack& stack) {
   std::string out;
-  out += "{\n  \"format\": " + json(kStackFormatName).dump() + ",\n";
+  out += "{\n  \"format\": " + quoted(kStackFormatName) + ",\n";
   out += "  \"version\": " + std::to_string(kStackFormatVersion) + ",\n";
-  out += "  \"units\": " + json(stack.units()).dump() + ",\n";
+  out += "  \"units\": " + quoted(stack.units()) + ",\n";
   out += "  \"stages\": [";
   for (std::size_t s = 0; s < stack.size(); ++s) {
     const kernel::Stage& stage = stack.stage(s);
@@ -487,7 +490,7 @@ std::string stack_to_json(const kernel::DeformationStack& stack) {
     const Degree& d = lattice.degree();
     out += s == 0 ? "\n" : ",\n";
     out += "    {\n      \"type\": \"bernstein\",\n";
-    if (!stage.name().empty()) out += "      \"name\": " + json(stage.name()).dump() + ",\n";
+    if (!stage.name().empty()) out += "      \"name\": " + quoted(stage.name()) + ",\n";
     out += "      \"origin\": ";
     append_vec3(out, frame.origin());
     out += ",\n      \"axes\": [";
