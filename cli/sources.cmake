@@ -1,1 +1,2 @@
 # Command sources per area (one line per file).
+list(APPEND FFD_CLI_SOURCES cmd_kernel.cpp)
