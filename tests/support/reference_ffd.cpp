@@ -30,6 +30,16 @@ Mat3 reference_inverse(const Mat3& a) {
   return adj / reference_det(a);
 }
 
+// B_i^n(t) and its derivative from the closed form with a given C(n,i).
+double bernstein_with(double c, int n, int i, double t) { return c * ipow(t, i) * ipow(1.0 - t, n - i); }
+double bernstein_derivative_with(double c, int n, int i, double t) {
+  // d/dt [t^i (1-t)^(n-i)] = i t^(i-1) (1-t)^(n-i) - (n-i) t^i (1-t)^(n-i-1).
+  double d = 0.0;
+  if (i > 0) d += i * ipow(t, i - 1) * ipow(1.0 - t, n - i);
+  if (n - i > 0) d -= (n - i) * ipow(t, i) * ipow(1.0 - t, n - i - 1);
+  return c * d;
+}
+
 }  // namespace
 
 double reference_binomial(int n, int k) {
@@ -49,16 +59,12 @@ double reference_binomial(int n, int k) {
 
 double reference_bernstein(int n, int i, double t) {
   if (i < 0 || i > n) return 0.0;
-  return reference_binomial(n, i) * ipow(t, i) * ipow(1.0 - t, n - i);
+  return bernstein_with(reference_binomial(n, i), n, i, t);
 }
 
 double reference_bernstein_derivative(int n, int i, double t) {
   if (i < 0 || i > n) return 0.0;
-  // d/dt [t^i (1-t)^(n-i)] = i t^(i-1) (1-t)^(n-i) - (n-i) t^i (1-t)^(n-i-1).
-  double d = 0.0;
-  if (i > 0) d += i * ipow(t, i - 1) * ipow(1.0 - t, n - i);
-  if (n - i > 0) d -= (n - i) * ipow(t, i) * ipow(1.0 - t, n - i - 1);
-  return reference_binomial(n, i) * d;
+  return bernstein_derivative_with(reference_binomial(n, i), n, i, t);
 }
 
 double reference_det(const Mat3& a) {
@@ -73,7 +79,11 @@ ReferenceLattice::ReferenceLattice(const kernel::BernsteinLattice& lattice)
 ReferenceLattice::ReferenceLattice(const Vec3& origin_in, const Mat3& axes_in, const std::array<int, 3>& degree_in,
                                    std::vector<Vec3> points_in)
     : origin(origin_in), axes(axes_in), inverse_axes(reference_inverse(axes_in)), degree(degree_in),
-      points(std::move(points_in)) {}
+      points(std::move(points_in)) {
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i <= std::min(degree[a], kernel::kMaxDegree); ++i) binomials[a][i] = reference_binomial(degree[a], i);
+  }
+}
 
 bool ReferenceLattice::inside(const Vec3& stu) {
   for (int a = 0; a < 3; ++a) {
@@ -86,9 +96,9 @@ Vec3 ReferenceLattice::map_local(const Vec3& stu) const {
   const int l = degree[0], m = degree[1], n = degree[2];
   // The 1D factors of each term, tabulated first; the triple sum below is literal.
   std::array<double, kernel::kMaxDegree + 1> bs{}, bt{}, bu{};
-  for (int i = 0; i <= l; ++i) bs[i] = reference_bernstein(l, i, stu[0]);
-  for (int j = 0; j <= m; ++j) bt[j] = reference_bernstein(m, j, stu[1]);
-  for (int k = 0; k <= n; ++k) bu[k] = reference_bernstein(n, k, stu[2]);
+  for (int i = 0; i <= l; ++i) bs[i] = bernstein_with(binomials[0][i], l, i, stu[0]);
+  for (int j = 0; j <= m; ++j) bt[j] = bernstein_with(binomials[1][j], m, j, stu[1]);
+  for (int k = 0; k <= n; ++k) bu[k] = bernstein_with(binomials[2][k], n, k, stu[2]);
   Vec3 sum = Vec3::Zero();
   for (int i = 0; i <= l; ++i) {
     for (int j = 0; j <= m; ++j) {
@@ -102,16 +112,16 @@ Mat3 ReferenceLattice::local_derivatives(const Vec3& stu) const {
   const int l = degree[0], m = degree[1], n = degree[2];
   std::array<double, kernel::kMaxDegree + 1> bs{}, bt{}, bu{}, dbs{}, dbt{}, dbu{};
   for (int i = 0; i <= l; ++i) {
-    bs[i] = reference_bernstein(l, i, stu[0]);
-    dbs[i] = reference_bernstein_derivative(l, i, stu[0]);
+    bs[i] = bernstein_with(binomials[0][i], l, i, stu[0]);
+    dbs[i] = bernstein_derivative_with(binomials[0][i], l, i, stu[0]);
   }
   for (int j = 0; j <= m; ++j) {
-    bt[j] = reference_bernstein(m, j, stu[1]);
-    dbt[j] = reference_bernstein_derivative(m, j, stu[1]);
+    bt[j] = bernstein_with(binomials[1][j], m, j, stu[1]);
+    dbt[j] = bernstein_derivative_with(binomials[1][j], m, j, stu[1]);
   }
   for (int k = 0; k <= n; ++k) {
-    bu[k] = reference_bernstein(n, k, stu[2]);
-    dbu[k] = reference_bernstein_derivative(n, k, stu[2]);
+    bu[k] = bernstein_with(binomials[2][k], n, k, stu[2]);
+    dbu[k] = bernstein_derivative_with(binomials[2][k], n, k, stu[2]);
   }
   // Term-by-term derivative of the triple sum (product rule on B_i(s) B_j(t) B_k(u)).
   Vec3 ds = Vec3::Zero(), dt = Vec3::Zero(), du = Vec3::Zero();

@@ -36,6 +36,8 @@ struct ReferenceLattice {
   Mat3 inverse_axes = Mat3::Identity();
   std::array<int, 3> degree{1, 1, 1};
   std::vector<Vec3> points;
+  /// C(degree[a], i), tabulated once (the binomials are the same for every point).
+  std::array<std::array<double, kernel::kMaxDegree + 1>, 3> binomials{};
 
   ReferenceLattice() = default;
   /// Copies the data of a kernel lattice (frame origin and axes, degree, control points).

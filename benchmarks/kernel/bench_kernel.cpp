@@ -1,0 +1,187 @@
+// Kernel benchmarks (rates in points/s via SetItemsProcessed): forward map of degree 1, 3 and 5 lattices in
+// double and float, the naive triple-sum reference parallelised the same way (TBB over points) for a fair
+// comparison, the precompute/apply binding, the inverse map, and the validity certificate of a lattice
+// decided without subdivision.
+//
+// Workload: 1M uniformly random points in the box of a lattice with a general frame (rotated, sheared,
+// unequal edges) whose interior control points are displaced by up to 8% of a cell (det J > 0); with
+// FFD_BENCH_SMOKE=1, 10k points. All buffers are allocated and written once, before timing, and reused
+// by every iteration (first-touch page faults would otherwise dominate). Multi-threaded benchmarks report
+// wall-clock time (UseRealTime).
+#include "support/random_lattice.hpp"
+#include "support/reference_ffd.hpp"
+
+#include "ffd/kernel/lattice.hpp"
+
+#include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+using ffd::kernel::BernsteinLattice;
+using ffd::kernel::BernsteinStage;
+using ffd::kernel::Degree;
+using ffd::kernel::InverseStatus;
+using ffd::kernel::Vec3;
+
+bool smoke() {
+  const char* env = std::getenv("FFD_BENCH_SMOKE");
+  return env != nullptr && *env != '\0' && std::strcmp(env, "0") != 0;
+}
+
+std::size_t point_count() { return smoke() ? 10000 : 1000000; }
+
+// Interior displacements as a fraction of a cell: small enough that det J stays well above 0.
+constexpr double kDisplacementFraction = 0.08;
+
+struct Workload {
+  std::unique_ptr<BernsteinLattice> lattice;
+  std::unique_ptr<BernsteinStage> stage;
+  std::size_t n = 0;
+  std::vector<double> in, out, images;
+  std::vector<float> in_f, out_f;
+  std::vector<InverseStatus> status;
+  std::unique_ptr<ffd::kernel::LatticeBinding<double>> binding;
+};
+
+BernsteinLattice bench_lattice(int degree) {
+  ffd::test::Rng rng(20240601u + static_cast<unsigned>(degree));
+  ffd::test::RandomFrameOptions options;
+  options.min_edge = 1.0;
+  options.max_edge = 3.0;
+  options.max_shear = 0.4;
+  const ffd::kernel::Frame frame = ffd::test::random_frame(rng, options);
+  const Degree d{degree, degree, degree};
+  // Degree 1 has no interior control points: displace all of them (a global lattice) so the map is not
+  // the identity; higher degrees keep one rest layer on every face.
+  if (degree == 1) return ffd::test::random_global_lattice(rng, frame, d, kDisplacementFraction);
+  return ffd::test::displaced_lattice(rng, frame, d, kDisplacementFraction, ffd::test::uniform_layers(1));
+}
+
+// One workload per degree, built on first use and kept for the whole run.
+Workload& workload(int degree) {
+  static std::map<int, Workload> cache;
+  auto it = cache.find(degree);
+  if (it != cache.end()) return it->second;
+  Workload& w = cache[degree];
+  w.lattice = std::make_unique<BernsteinLattice>(bench_lattice(degree));
+  w.stage = std::make_unique<BernsteinStage>(*w.lattice);
+  w.n = point_count();
+  ffd::test::Rng rng(7u + static_cast<unsigned>(degree));
+  w.in.resize(3 * w.n);
+  w.in_f.resize(3 * w.n);
+  for (std::size_t q = 0; q < w.n; ++q) {
+    const Vec3 x = ffd::test::random_point_in_box(rng, w.lattice->frame());
+    for (int c = 0; c < 3; ++c) {
+      w.in[3 * q + c] = x[c];
+      w.in_f[3 * q + c] = static_cast<float>(x[c]);
+    }
+  }
+  // Output buffers are written once here so that their pages are resident before timing.
+  w.out.assign(3 * w.n, 0.0);
+  w.out_f.assign(3 * w.n, 0.0f);
+  w.images.assign(3 * w.n, 0.0);
+  w.status.assign(w.n, InverseStatus::Failed);
+  w.lattice->map(w.in.data(), w.images.data(), w.n);
+  return w;
+}
+
+void forward_double(benchmark::State& state, int degree) {
+  Workload& w = workload(degree);
+  for (auto _ : state) {
+    w.lattice->map(w.in.data(), w.out.data(), w.n);
+    benchmark::DoNotOptimize(w.out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+}
+
+void forward_naive_deg3_double(benchmark::State& state) {
+  Workload& w = workload(3);
+  const ffd::test::ReferenceLattice ref(*w.lattice);
+  for (auto _ : state) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, w.n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t q = r.begin(); q < r.end(); ++q) {
+        const Vec3 y = ref.map(Vec3(w.in[3 * q], w.in[3 * q + 1], w.in[3 * q + 2]));
+        w.out[3 * q] = y[0];
+        w.out[3 * q + 1] = y[1];
+        w.out[3 * q + 2] = y[2];
+      }
+    });
+    benchmark::DoNotOptimize(w.out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+}
+
+void forward_deg1_double(benchmark::State& state) { forward_double(state, 1); }
+void forward_deg3_double(benchmark::State& state) { forward_double(state, 3); }
+void forward_deg5_double(benchmark::State& state) { forward_double(state, 5); }
+
+void forward_deg3_float(benchmark::State& state) {
+  Workload& w = workload(3);
+  for (auto _ : state) {
+    w.lattice->map(w.in_f.data(), w.out_f.data(), w.n);
+    benchmark::DoNotOptimize(w.out_f.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+}
+
+void bind_apply_deg3_double(benchmark::State& state) {
+  Workload& w = workload(3);
+  // Binding (local coordinates and bases) is the one-time precompute; only apply is timed.
+  if (!w.binding) w.binding = std::make_unique<ffd::kernel::LatticeBinding<double>>(*w.lattice, w.in.data(), w.n);
+  for (auto _ : state) {
+    w.binding->apply(*w.lattice, w.out.data());
+    benchmark::DoNotOptimize(w.out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+}
+
+void inverse_deg3_double(benchmark::State& state) {
+  Workload& w = workload(3);
+  for (auto _ : state) {
+    w.stage->inverse(w.images.data(), w.out.data(), w.status.data(), w.n);
+    benchmark::DoNotOptimize(w.out.data());
+    benchmark::ClobberMemory();
+  }
+  std::size_t converged = 0;
+  for (InverseStatus s : w.status) converged += s == InverseStatus::Converged ? 1 : 0;
+  if (converged != w.n) state.SkipWithError("inverse did not converge for every point");
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+}
+
+void certify_deg3(benchmark::State& state) {
+  Workload& w = workload(3);
+  ffd::kernel::ValidityReport report;
+  for (auto _ : state) {
+    report = w.stage->certify();
+    benchmark::DoNotOptimize(report.min_det_lower_bound);
+  }
+  if (report.verdict != ffd::kernel::Verdict::Valid || report.boxes_examined != 1) {
+    state.SkipWithError("the benchmark lattice was expected to certify valid without subdivision");
+  }
+  state.counters["boxes"] = static_cast<double>(report.boxes_examined);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
+}  // namespace
+
+BENCHMARK(forward_naive_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_deg1_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_deg3_float)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_deg5_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(bind_apply_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(inverse_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(certify_deg3)->Unit(benchmark::kMicrosecond)->UseRealTime();
