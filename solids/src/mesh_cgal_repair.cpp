@@ -1,0 +1,410 @@
+// Polygon soup repair and the solid checks of triangle meshes, with CGAL Polygon Mesh Processing
+// (see mesh_repair.hpp and triangle_mesh.hpp). One of the two CGAL translation units of ffd_solids_mesh.
+#include "ffd/solids/mesh_repair.hpp"
+#include "ffd/solids/triangle_mesh.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/Surface_mesh.h>
+#include <boost/iterator/function_output_iterator.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <unordered_map>
+
+namespace ffd::solids {
+namespace {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Face = Mesh::Face_index;
+using Polygon = std::vector<std::size_t>;
+
+kernel::Vec3 to_vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
+
+std::string plural(std::size_t n, const char* word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+// Records what orient_polygon_soup did: reversed polygons, non-manifold edges and vertices.
+struct OrientVisitor : PMP::Default_orientation_visitor {
+  std::vector<unsigned char>* reversed = nullptr;
+  std::size_t* non_manifold_edges = nullptr;
+  std::size_t* non_manifold_vertices = nullptr;
+  std::vector<std::size_t>* first_edge = nullptr;  // v1, v2 of the first non-manifold edge
+  std::vector<std::size_t>* first_vertex = nullptr;
+  void polygon_orientation_reversed(std::size_t i) { (*reversed)[i] ^= 1; }
+  void non_manifold_edge(std::size_t a, std::size_t b, std::size_t) {
+    if ((*non_manifold_edges)++ == 0) *first_edge = {a, b};
+  }
+  void non_manifold_vertex(std::size_t v, std::size_t) {
+    if ((*non_manifold_vertices)++ == 0) *first_vertex = {v};
+  }
+};
+
+// Coincident polygons (same vertex set): opposite pairs cancel (an internal wall between two touching parts),
+// same-winding duplicates reduce to one. Returns the number of polygons removed.
+std::size_t remove_duplicate_polygons(std::vector<Polygon>& polygons) {
+  std::map<std::vector<std::size_t>, std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < polygons.size(); ++i) {
+    std::vector<std::size_t> key = polygons[i];
+    std::sort(key.begin(), key.end());
+    groups[std::move(key)].push_back(i);
+  }
+  // Winding of polygon q relative to p (same vertex set): +1 same cyclic order, -1 reversed, 0 neither.
+  auto relative = [&](const Polygon& p, const Polygon& q) {
+    const std::size_t n = p.size();
+    const auto it = std::find(q.begin(), q.end(), p[0]);
+    const std::size_t off = static_cast<std::size_t>(it - q.begin());
+    bool same = true, rev = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (q[(off + k) % n] != p[k]) same = false;
+      if (q[(off + n - k) % n] != p[k]) rev = false;
+    }
+    return same ? 1 : (rev ? -1 : 0);
+  };
+  std::vector<unsigned char> drop(polygons.size(), 0);
+  std::size_t removed = 0;
+  for (auto& [key, ids] : groups) {
+    if (ids.size() < 2) continue;
+    std::vector<std::size_t> plus, minus, other;
+    for (std::size_t id : ids) {
+      const int r = relative(polygons[ids[0]], polygons[id]);
+      (r > 0 ? plus : (r < 0 ? minus : other)).push_back(id);
+    }
+    const std::size_t pairs = std::min(plus.size(), minus.size());
+    std::vector<std::size_t> gone(plus.begin(), plus.begin() + pairs);
+    gone.insert(gone.end(), minus.begin(), minus.begin() + pairs);
+    // Keep one of the remaining same-winding copies.
+    const std::vector<std::size_t>& rest = plus.size() > pairs ? plus : minus;
+    for (std::size_t k = pairs + 1; k < rest.size(); ++k) gone.push_back(rest[k]);
+    for (std::size_t id : gone) {
+      drop[id] = 1;
+      ++removed;
+    }
+  }
+  if (removed) {
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < polygons.size(); ++i)
+      if (!drop[i]) polygons[w++] = std::move(polygons[i]);
+    polygons.resize(w);
+  }
+  return removed;
+}
+
+TriangleMesh export_mesh(const Mesh& m) {
+  TriangleMesh out;
+  std::vector<std::uint32_t> index(m.number_of_vertices() + m.number_of_removed_vertices(), 0);
+  out.vertices.reserve(m.number_of_vertices());
+  for (auto v : m.vertices()) {
+    index[v.idx()] = static_cast<std::uint32_t>(out.vertices.size());
+    out.vertices.push_back(to_vec(m.point(v)));
+  }
+  out.triangles.reserve(m.number_of_faces());
+  for (auto f : m.faces()) {
+    std::array<std::uint32_t, 3> t{};
+    int c = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (c < 3) t[c] = index[v.idx()];
+      ++c;
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
+// Signed volume per connected component (sum of tetrahedra about a per-component reference point).
+std::vector<double> component_volumes(const Mesh& m, const Mesh::Property_map<Face, std::size_t>& cc, std::size_t n) {
+  std::vector<double> vol(n, 0.0);
+  std::vector<int> have_ref(n, 0);
+  std::vector<kernel::Vec3> ref(n, kernel::Vec3::Zero());
+  for (auto f : m.faces()) {
+    const std::size_t c = cc[f];
+    kernel::Vec3 p[3];
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+      if (k < 3) p[k++] = to_vec(m.point(v));
+    if (!have_ref[c]) {
+      ref[c] = p[0];
+      have_ref[c] = 1;
+    }
+    vol[c] += (p[0] - ref[c]).dot((p[1] - ref[c]).cross(p[2] - ref[c])) / 6.0;
+  }
+  return vol;
+}
+
+Mesh to_cgal(const TriangleMesh& tm) {
+  Mesh m;
+  m.reserve(static_cast<Mesh::size_type>(tm.vertices.size()), static_cast<Mesh::size_type>(3 * tm.triangles.size() / 2),
+            static_cast<Mesh::size_type>(tm.triangles.size()));
+  std::vector<Point> points;
+  points.reserve(tm.vertices.size());
+  for (const auto& p : tm.vertices) points.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::array<std::size_t, 3>> tris;
+  tris.reserve(tm.triangles.size());
+  for (const auto& t : tm.triangles) tris.push_back({t[0], t[1], t[2]});
+  if (!PMP::is_polygon_soup_a_polygon_mesh(tris)) {
+    // Not a valid face graph as is: let the orienter duplicate non-manifold vertices so CGAL can hold it.
+    PMP::orient_polygon_soup(points, tris);
+  }
+  PMP::polygon_soup_to_polygon_mesh(points, tris, m);
+  return m;
+}
+
+// Intersecting face pairs: count, and the first pair (face indices of `m`).
+struct Intersections {
+  std::size_t count = 0;
+  std::size_t first_a = 0, first_b = 0;
+  std::vector<std::size_t>* faces = nullptr;  // all faces involved (optional)
+};
+
+Intersections find_self_intersections(const Mesh& m, std::vector<std::size_t>* faces_out = nullptr) {
+  Intersections r;
+  r.faces = faces_out;
+  auto sink = boost::make_function_output_iterator([&r](const std::pair<Face, Face>& p) {
+    if (r.count == 0) {
+      r.first_a = std::min(p.first.idx(), p.second.idx());
+      r.first_b = std::max(p.first.idx(), p.second.idx());
+    }
+    ++r.count;
+    if (r.faces) {
+      r.faces->push_back(p.first.idx());
+      r.faces->push_back(p.second.idx());
+    }
+  });
+  PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(m), m, sink);
+  return r;
+}
+
+kernel::Vec3 face_centroid(const Mesh& m, Face f) {
+  kernel::Vec3 c = kernel::Vec3::Zero();
+  int k = 0;
+  for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) {
+    c += to_vec(m.point(v));
+    ++k;
+  }
+  return c / std::max(k, 1);
+}
+
+}  // namespace
+
+std::string_view to_string(MeshRepairStatus s) {
+  switch (s) {
+    case MeshRepairStatus::Ok: return "ok";
+    case MeshRepairStatus::Empty: return "empty";
+    case MeshRepairStatus::BadIndex: return "bad_index";
+    case MeshRepairStatus::NonFinite: return "non_finite";
+    case MeshRepairStatus::NonManifold: return "non_manifold";
+    case MeshRepairStatus::NotClosed: return "not_closed";
+    case MeshRepairStatus::SelfIntersecting: return "self_intersecting";
+    case MeshRepairStatus::Failed: return "failed";
+  }
+  return "failed";
+}
+
+MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& options) {
+  MeshRepairResult result;
+  MeshRepairReport& rep = result.report;
+  rep.points_in = soup.points.size();
+  rep.polygons_in = soup.polygons.size();
+  auto fail = [&](MeshRepairStatus s, std::string what) {
+    rep.status = s;
+    rep.problem = std::move(what);
+    return result;
+  };
+  if (soup.points.empty() || soup.polygons.empty())
+    return fail(MeshRepairStatus::Empty, "no triangles (" + plural(soup.points.size(), "vertex") + ", " +
+                                             plural(soup.polygons.size(), "face") + ")");
+  for (std::size_t i = 0; i < soup.polygons.size(); ++i) {
+    for (std::size_t v : soup.polygons[i]) {
+      if (v >= soup.points.size())
+        return fail(MeshRepairStatus::BadIndex, "face " + std::to_string(i) + " refers to vertex " + std::to_string(v) +
+                                                    " but there are only " + plural(soup.points.size(), "vertex"));
+    }
+  }
+  for (std::size_t i = 0; i < soup.points.size(); ++i) {
+    if (!soup.points[i].allFinite())
+      return fail(MeshRepairStatus::NonFinite, "vertex " + std::to_string(i) + " has a non-finite coordinate " +
+                                                   format_point(soup.points[i]));
+  }
+
+  std::vector<Point> points;
+  points.reserve(soup.points.size());
+  for (const auto& p : soup.points) points.emplace_back(p.x(), p.y(), p.z());
+  std::vector<Polygon> polygons = std::move(soup.polygons);
+  soup.points.clear();
+
+  rep.merged_vertices = PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
+  // Consecutive repeats, then polygons that are left with fewer than three vertices.
+  PMP::internal::simplify_polygons_in_polygon_soup(points, polygons, K());
+  PMP::internal::split_pinched_polygons_in_polygon_soup(points, polygons, K());
+  rep.dropped_degenerate_faces += PMP::internal::remove_invalid_polygons_in_polygon_soup(points, polygons);
+  rep.dropped_duplicate_faces = remove_duplicate_polygons(polygons);
+  rep.removed_isolated_vertices = PMP::remove_isolated_points_in_polygon_soup(points, polygons);
+  if (polygons.empty()) return fail(MeshRepairStatus::Empty, "no faces left after removing degenerate ones");
+
+  // Consistent winding; the visitor reports non-manifold edges and vertices where the soup cannot be a surface.
+  std::vector<unsigned char> reversed(polygons.size(), 0);
+  std::vector<std::size_t> first_edge, first_vertex;
+  OrientVisitor visitor;
+  visitor.reversed = &reversed;
+  visitor.non_manifold_edges = &rep.non_manifold_edges;
+  visitor.non_manifold_vertices = &rep.non_manifold_vertices;
+  visitor.first_edge = &first_edge;
+  visitor.first_vertex = &first_vertex;
+  const std::size_t points_before_orient = points.size();
+  const bool oriented = PMP::orient_polygon_soup(points, polygons, CGAL::parameters::visitor(visitor));
+  rep.reoriented_polygons = static_cast<std::size_t>(std::count(reversed.begin(), reversed.end(), 1));
+  if (rep.non_manifold_edges > 0) {
+    return fail(MeshRepairStatus::NonManifold,
+                plural(rep.non_manifold_edges, "non-manifold edge") + " (shared by more than two faces); the first joins " +
+                    format_point(to_vec(points[first_edge[0]])) + " and " + format_point(to_vec(points[first_edge[1]])));
+  }
+  if (!oriented || rep.non_manifold_vertices > 0) {
+    std::string where = first_vertex.empty() ? std::string("unknown location")
+                                             : format_point(to_vec(points[first_vertex[0]]));
+    if (rep.non_manifold_vertices == 0) rep.non_manifold_vertices = points.size() - points_before_orient;
+    return fail(MeshRepairStatus::NonManifold,
+                plural(std::max<std::size_t>(rep.non_manifold_vertices, 1), "non-manifold vertex") +
+                    " (surfaces touching at a point, or a non-orientable surface); the first at " + where);
+  }
+
+  Mesh mesh;
+  std::size_t big_polygons = 0;
+  for (const auto& p : polygons) big_polygons += p.size() > 3;
+  PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+  polygons.clear();
+  points.clear();
+  if (big_polygons) {
+    if (!PMP::triangulate_faces(mesh))
+      return fail(MeshRepairStatus::Failed, "could not triangulate a face with more than three vertices");
+    rep.triangulated_polygons = big_polygons;
+  }
+
+  // Zero-area triangles (collinear vertices): collapse them away; CGAL's self-intersection test would flag them.
+  std::size_t degenerate = 0;
+  for (auto f : mesh.faces()) degenerate += PMP::is_degenerate_triangle_face(f, mesh);
+  if (degenerate) {
+    const std::size_t before = mesh.number_of_faces();
+    if (!PMP::remove_degenerate_faces(mesh))
+      rep.warnings.push_back("could not remove every zero-area triangle");
+    mesh.collect_garbage();
+    rep.dropped_degenerate_faces += before - mesh.number_of_faces();
+  }
+
+  if (!CGAL::is_closed(mesh)) {
+    std::size_t border = 0;
+    Mesh::Halfedge_index first;
+    for (auto h : mesh.halfedges()) {
+      if (mesh.is_border(h)) {
+        if (border++ == 0) first = h;
+      }
+    }
+    rep.boundary_edges = border;
+    return fail(MeshRepairStatus::NotClosed,
+                "not a closed surface: " + plural(border, "boundary edge") + "; the first joins " +
+                    format_point(to_vec(mesh.point(mesh.source(first)))) + " and " +
+                    format_point(to_vec(mesh.point(mesh.target(first)))));
+  }
+
+  const Intersections inter = find_self_intersections(mesh);
+  rep.self_intersections = inter.count;
+  if (inter.count > 0) {
+    const std::string what = plural(inter.count, "intersecting triangle pair") + "; the first: triangles " +
+                             std::to_string(inter.first_a) + " and " + std::to_string(inter.first_b) + " near " +
+                             format_point(face_centroid(mesh, Face(static_cast<Mesh::size_type>(inter.first_a))));
+    if (!options.allow_self_intersections) return fail(MeshRepairStatus::SelfIntersecting, "self-intersecting: " + what);
+    rep.warnings.push_back("accepted a self-intersecting mesh: " + what);
+  }
+
+  auto cc = mesh.add_property_map<Face, std::size_t>("f:cc", 0).first;
+  rep.shells = PMP::connected_components(mesh, cc);
+  const std::vector<double> before = component_volumes(mesh, cc, rep.shells);
+  if (inter.count == 0) {
+    PMP::orient_to_bound_a_volume(mesh);
+  } else {
+    // Without a clean surface the nesting of shells is not defined: orient each shell by its own volume.
+    for (std::size_t c = 0; c < rep.shells; ++c) {
+      if (before[c] >= 0) continue;
+      std::vector<Face> fs;
+      for (auto f : mesh.faces())
+        if (cc[f] == c) fs.push_back(f);
+      PMP::reverse_face_orientations(fs, mesh);
+    }
+  }
+  const std::vector<double> after = component_volumes(mesh, cc, rep.shells);
+  for (std::size_t c = 0; c < rep.shells; ++c) rep.inverted_shells += (before[c] < 0) != (after[c] < 0);
+  mesh.remove_property_map(cc);
+
+  result.mesh = export_mesh(mesh);
+  if (!(signed_volume(result.mesh) > 0.0))
+    return fail(MeshRepairStatus::Failed, "the surface encloses no volume (signed volume " +
+                                              std::to_string(signed_volume(result.mesh)) + ")");
+  rep.status = MeshRepairStatus::Ok;
+  return result;
+}
+
+MeshCheck check_mesh(const TriangleMesh& tm) {
+  MeshCheck c;
+  std::size_t non_manifold_edges = 0, inconsistent = 0;
+  std::string problem;
+  check_mesh_combinatorics(tm, c.boundary_edges, non_manifold_edges, c.non_manifold_vertices, inconsistent, problem);
+  c.closed = c.boundary_edges == 0 && !tm.triangles.empty();
+  c.manifold = non_manifold_edges == 0 && c.non_manifold_vertices == 0;
+  c.volume = signed_volume(tm);
+  if (tm.triangles.empty()) {
+    c.first_problem = "no triangles";
+    return c;
+  }
+  for (const auto& t : tm.triangles) {
+    if (t[0] >= tm.vertices.size() || t[1] >= tm.vertices.size() || t[2] >= tm.vertices.size()) {
+      c.first_problem = problem;
+      return c;
+    }
+  }
+  Mesh m = to_cgal(tm);
+  const Intersections inter = find_self_intersections(m);
+  c.self_intersections = inter.count;
+  {
+    auto map = m.add_property_map<Face, std::size_t>("f:cc", 0).first;
+    c.shells = PMP::connected_components(m, map);
+    m.remove_property_map(map);
+  }
+  if (c.closed && c.manifold && inconsistent == 0)
+    c.outward = inter.count == 0 ? PMP::does_bound_a_volume(m) : c.volume > 0.0;
+  if (!problem.empty()) {
+    c.first_problem = problem;
+  } else if (inter.count > 0) {
+    c.first_problem = plural(inter.count, "intersecting triangle pair") + "; the first: triangles " +
+                      std::to_string(inter.first_a) + " and " + std::to_string(inter.first_b) + " near " +
+                      format_point(face_centroid(m, Face(static_cast<Mesh::size_type>(inter.first_a))));
+  } else if (!c.outward) {
+    c.first_problem = "the surface does not bound a volume with outward normals (signed volume " +
+                      std::to_string(c.volume) + ")";
+  }
+  return c;
+}
+
+std::vector<std::uint32_t> self_intersecting_triangles(const TriangleMesh& tm) {
+  std::vector<std::size_t> faces;
+  const Mesh m = to_cgal(tm);
+  find_self_intersections(m, &faces);
+  std::vector<std::uint32_t> out(faces.begin(), faces.end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace ffd::solids

@@ -1,0 +1,142 @@
+// MeshSolid: the Solid concept for closed triangle meshes (see mesh_solid.hpp). Classification runs the CGAL
+// index of mesh_query.hpp in parallel batches; mass properties are mesh_mass_properties().
+#include "ffd/solids/mesh_solid.hpp"
+
+#include "ffd/solids/mesh_repair.hpp"
+#include "mesh_query.hpp"
+
+#include <Eigen/LU>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <numeric>
+
+namespace ffd::solids {
+namespace {
+
+std::size_t count_shells(const TriangleMesh& m) {
+  std::vector<std::uint32_t> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& t : m.triangles) {
+    const std::uint32_t a = find(t[0]);
+    for (int k = 1; k < 3; ++k) {
+      const std::uint32_t b = find(t[k]);
+      if (a != b) parent[b] = a;
+    }
+  }
+  std::vector<unsigned char> used(m.vertices.size(), 0);
+  for (const auto& t : m.triangles)
+    for (auto v : t) used[v] = 1;
+  std::size_t shells = 0;
+  for (std::uint32_t v = 0; v < m.vertices.size(); ++v) shells += used[v] && find(v) == v;
+  return shells;
+}
+
+}  // namespace
+
+MeshSolid::MeshSolid(TriangleMesh mesh, std::size_t shells) : mesh_(std::move(mesh)) {
+  if (mesh_.triangles.empty()) throw kernel::InvalidArgument("mesh solid: the mesh has no triangles");
+  for (std::size_t i = 0; i < mesh_.vertices.size(); ++i) {
+    if (!mesh_.vertices[i].allFinite())
+      throw kernel::InvalidArgument("mesh solid: vertex " + std::to_string(i) + " is not finite");
+    bounds_.extend(mesh_.vertices[i]);
+  }
+  std::size_t boundary = 0, nm_edges = 0, nm_vertices = 0, inconsistent = 0;
+  std::string problem;
+  check_mesh_combinatorics(mesh_, boundary, nm_edges, nm_vertices, inconsistent, problem);
+  if (!problem.empty()) throw kernel::InvalidArgument("mesh solid: not a closed oriented 2-manifold: " + problem);
+  volume_ = signed_volume(mesh_);
+  if (!(volume_ > 0.0))
+    throw kernel::InvalidArgument("mesh solid: the surface does not enclose a positive volume (is it inside out?)");
+  shells_ = shells ? shells : count_shells(mesh_);
+}
+
+MeshSolid::~MeshSolid() = default;
+
+const detail::MeshQuery& MeshSolid::query() const {
+  std::call_once(query_once_, [this] { query_ = std::make_unique<detail::MeshQuery>(mesh_); });
+  return *query_;
+}
+
+void MeshSolid::closest_points(const double* xyz, std::size_t n, double* distance, double* closest_xyz,
+                               signed char* side) const {
+  const detail::MeshQuery& q = query();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      double d;
+      Vec3 c;
+      signed char s;
+      q.closest(Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), d, c, s);
+      if (distance) distance[i] = d;
+      if (closest_xyz)
+        for (int k = 0; k < 3; ++k) closest_xyz[3 * i + k] = c[k];
+      if (side) side[i] = s;
+    }
+  });
+}
+
+void MeshSolid::classify(const double* xyz, std::size_t n, double tolerance_world, PointClass* out) const {
+  if (!(tolerance_world >= 0.0)) throw kernel::InvalidArgument("classify: tolerance must be >= 0");
+  const detail::MeshQuery& q = query();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec3 x(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      if (!x.allFinite()) {
+        out[i] = PointClass::Outside;
+        continue;
+      }
+      double d;
+      Vec3 c;
+      signed char s;
+      q.closest(x, d, c, s);
+      out[i] = (d <= tolerance_world || s == 0) ? PointClass::Boundary : (s < 0 ? PointClass::Inside : PointClass::Outside);
+    }
+  });
+}
+
+void MeshSolid::classify_deformed(const kernel::DeformationStack& stack, const double* xyz, std::size_t n,
+                                  double tolerance_world, PointClass* out) const {
+  if (stack.empty()) {
+    classify(xyz, n, tolerance_world, out);
+    return;
+  }
+  if (!(tolerance_world >= 0.0)) throw kernel::InvalidArgument("classify: tolerance must be >= 0");
+  std::vector<double> src(3 * n);
+  std::vector<kernel::InverseStatus> status(n);
+  stack.inverse(xyz, src.data(), status.data(), n);
+  const detail::MeshQuery& q = query();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      if (!(status[i] == kernel::InverseStatus::Converged || status[i] == kernel::InverseStatus::Identity)) {
+        out[i] = PointClass::Outside;
+        continue;
+      }
+      const Vec3 x(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
+      double d;
+      Vec3 c;
+      signed char s;
+      q.closest(x, d, c, s);
+      if (s == 0 || d == 0.0) {
+        out[i] = PointClass::Boundary;
+        continue;
+      }
+      // First-order distance in the deformed space: phi / |grad psi| with grad psi = J^-T g (g = grad phi).
+      const Vec3 g = (x - c) / d;
+      const Mat3 J = stack.jacobian(x);
+      const Vec3 w = J.transpose().partialPivLu().solve(g);
+      const double wn = w.norm();
+      const double d_deformed = (std::isfinite(wn) && wn > 0.0) ? d / wn : 0.0;
+      out[i] = d_deformed <= tolerance_world ? PointClass::Boundary : (s < 0 ? PointClass::Inside : PointClass::Outside);
+    }
+  });
+}
+
+MassProperties MeshSolid::mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const {
+  return mesh_mass_properties(mesh_, stack, options).properties;
+}
+
+}  // namespace ffd::solids
