@@ -115,17 +115,27 @@ kernel::BernsteinLattice affine_lattice(const kernel::Frame& frame, const kernel
   return kernel::BernsteinLattice(frame, degree, std::move(pts));
 }
 
-FoldedLattice folded_lattice(const kernel::Frame& frame, const kernel::Degree& degree, const std::array<int, 3>& moved,
-                             const Vec3& push_cells) {
-  for (int a = 0; a < 3; ++a) {
-    if (moved[a] < 1 || moved[a] > degree[a] - 1) throw std::invalid_argument("folded_lattice: moved point not interior");
+FoldedLattice folded_lattice(const kernel::Frame& frame, const kernel::Degree& degree, int i_lo, int i_hi,
+                             double push_cells) {
+  if (i_lo < 1 || i_hi < i_lo || i_hi > degree[0] - 1 || degree[1] < 2 || degree[2] < 2) {
+    throw std::invalid_argument("folded_lattice: the pushed block must be interior");
   }
   std::vector<Vec3> pts = rest_points(frame, degree);
-  const Vec3 cell(1.0 / degree[0], 1.0 / degree[1], 1.0 / degree[2]);
-  pts[flat_index(degree, moved[0], moved[1], moved[2])] += frame.axes() * push_cells.cwiseProduct(cell);
-  FoldedLattice out{kernel::BernsteinLattice(frame, degree, std::move(pts)), moved,
-                    Vec3(moved[0] * cell[0], moved[1] * cell[1], moved[2] * cell[2])};
-  return out;
+  const Vec3 push = frame.axes().col(0) * (push_cells / degree[0]);
+  for (int i = i_lo; i <= i_hi; ++i) {
+    for (int j = 1; j <= degree[1] - 1; ++j) {
+      for (int k = 1; k <= degree[2] - 1; ++k) pts[flat_index(degree, i, j, k)] += push;
+    }
+  }
+  return FoldedLattice{kernel::BernsteinLattice(frame, degree, std::move(pts)), i_lo, i_hi, push_cells};
+}
+
+double FoldedLattice::closed_form_det(const Vec3& stu) const {
+  const kernel::Degree& d = lattice.degree();
+  double dg = 0.0;
+  for (int i = i_lo; i <= i_hi; ++i) dg += reference_bernstein_derivative(d[0], i, stu[0]);
+  auto w = [](int n, double t) { return 1.0 - std::pow(1.0 - t, n) - std::pow(t, n); };
+  return 1.0 + (push_cells / d[0]) * dg * w(d[1], stu[1]) * w(d[2], stu[2]);
 }
 
 OverlappingBar overlapping_bar() {

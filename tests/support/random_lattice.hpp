@@ -71,16 +71,21 @@ kernel::BernsteinLattice random_global_lattice(Rng& rng, const kernel::Frame& fr
 kernel::BernsteinLattice affine_lattice(const kernel::Frame& frame, const kernel::Degree& degree, const Mat3& A,
                                         const Vec3& b);
 
-/// A local lattice (one rest layer on every face) with one interior control point pushed by `push_cells`
-/// cells (stu direction, in units of 1/l, 1/m, 1/n) far enough that det J < 0 next to it.
+/// A local lattice (one rest layer on every face) folded on purpose: the control points with
+/// i in [i_lo, i_hi] (1 <= i_lo <= i_hi <= l-1) and 1 <= j <= m-1, 1 <= k <= n-1 are translated by
+/// `push_cells` cells (push_cells / l of the box) along S. With g = sum_{i=i_lo}^{i_hi} B_i^l and
+/// W_d(t) = 1 - (1-t)^d - t^d, the map is X0 + M (s + (push/l) g(s) W_m(t) W_n(u), t, u), so in closed form
+/// det J = 1 + (push/l) g'(s) W_m(t) W_n(u): negative, for a large push, in front of the pushed block.
 struct FoldedLattice {
   kernel::BernsteinLattice lattice;
-  std::array<int, 3> moved{0, 0, 0};
-  /// Rest position of the moved control point, stu.
-  Vec3 moved_rest_stu = Vec3::Zero();
+  int i_lo = 1;
+  int i_hi = 1;
+  double push_cells = 0.0;
+  /// det J at stu by the closed form above (any frame: det J is invariant under the frame's similarity).
+  double closed_form_det(const Vec3& stu) const;
 };
-FoldedLattice folded_lattice(const kernel::Frame& frame, const kernel::Degree& degree, const std::array<int, 3>& moved,
-                             const Vec3& push_cells);
+FoldedLattice folded_lattice(const kernel::Frame& frame, const kernel::Degree& degree, int i_lo, int i_hi,
+                             double push_cells);
 
 /// A global lattice of degree (3,1,1): a thin bar whose centreline is bent into a self-crossing cubic
 /// (a loop), so the image overlaps itself while det J stays positive. `image` has the two preimages
