@@ -30,18 +30,19 @@ using ffd::test::Rng;
 // condition number up to ~30 and |J| up to ~3, 1e-13 of the coordinate scale (~450 eps) covers both with
 // margin; a wrong basis or index is >= 1e-3 of the scale.
 constexpr double kMapRel = 1e-13;
-// The float path rounds inputs, local coordinates and bases to float (eps_f = 1.2e-7): the same
-// amplification budget in float units is ~200 eps_f.
-constexpr double kFloatRel = 2.5e-5;
-// Derivatives are differences of control points times the degree: relative to degree * scale.
-constexpr double kDerivRel = 1e-12;
+// The float path rounds inputs, local coordinates and bases to float (eps_f = 1.2e-7); measured errors
+// are ~4 eps_f of the scale, so 40 eps_f keeps a tenfold margin.
+constexpr double kFloatRel = 5e-6;
+// Derivatives are differences of control points times the degree: relative to degree * scale * |M^-1|
+// (measured ~3e-16; 2e-14 is a ~60x margin).
+constexpr double kDerivRel = 2e-14;
 // Central differences with step h = 1e-5 of the box: truncation h^2 |F'''| / 6 and rounding eps |F| / h
 // are both <= 1e-8 of the Jacobian's scale for degrees <= 6 and displacements <= a cell.
 constexpr double kFdStepRel = 1e-5;
 constexpr double kFdRel = 1e-6;
 // det J from the Bernstein product net vs the cofactor det of the reference Jacobian: three products of
-// differences, summed over up to 36^3 coefficients; relative to ||J||_F^3.
-constexpr double kDetRel = 1e-11;
+// differences, summed over up to 36^3 coefficients; relative to (||J||_F + 1)^3 (measured ~1e-15).
+constexpr double kDetRel = 1e-13;
 // Affine reproduction: "exact" up to the rounding of the convex combination; relative 1e-13.
 constexpr double kAffineRel = 1e-13;
 // Keep test points this far (stu) from the faces where a global lattice jumps, so a one-ulp difference

@@ -34,8 +34,8 @@ using ffd::test::Rng;
 // Composition of three stages: each stage's map error (1e-13 of the coordinate scale, see lattice_test)
 // is carried through the later stages' Jacobians (|J| <= ~2 here): 1e-12 of the scale.
 constexpr double kComposeRel = 1e-12;
-// Float path: the float budget of lattice_test (2.5e-5) times the same propagation factor.
-constexpr double kComposeFloatRel = 1e-4;
+// Float path: the float budget of lattice_test (5e-6) times the same propagation factor.
+constexpr double kComposeFloatRel = 2e-5;
 // Chain rule vs the product of reference Jacobians (each 1e-12 relative, see lattice_test): 1e-11.
 constexpr double kChainRel = 1e-11;
 // Central differences of the composed reference, step 1e-5 of the diameter, points kept 1e-3 (stu) from
