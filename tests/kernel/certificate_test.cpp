@@ -44,6 +44,11 @@ constexpr double kClearFold = -1e-2;
 constexpr double kClearlyPositive = 0.5;
 // Reported fold points lie in the box up to rounding of the corner's stu -> world conversion.
 constexpr double kStuSlack = 1e-9;
+// A witness of non-injectivity: two points at least 1e-6 of the diameter apart (further than any two
+// inverse-map solutions of one preimage) whose images agree to 1e-10 of the diameter (the inverse map's
+// 1e-12 tolerance on both, with margin).
+constexpr double kWitnessDistinctRel = 1e-6;
+constexpr double kWitnessImageRel = 1e-10;
 
 struct Sampled {
   double min_det = std::numeric_limits<double>::infinity();
@@ -93,6 +98,22 @@ void check_folds(const ValidityReport& rep, const ReferenceLattice& ref, double 
   }
 }
 
+// A not_injective verdict must carry a genuine witness: two distinct points of the box whose reference
+// images coincide (to the inverse map's tolerance).
+void check_witness(const ValidityReport& rep, const ReferenceLattice& ref) {
+  REQUIRE(rep.injectivity_witness.has_value());
+  const double diam = ref.diameter();
+  const Vec3 s1 = ref.local(rep.injectivity_witness->first);
+  const Vec3 s2 = ref.local(rep.injectivity_witness->second);
+  INFO("witness stu " << s1.transpose() << " and " << s2.transpose());
+  REQUIRE((s1.array() >= -kStuSlack).all());
+  REQUIRE((s1.array() <= 1.0 + kStuSlack).all());
+  REQUIRE((s2.array() >= -kStuSlack).all());
+  REQUIRE((s2.array() <= 1.0 + kStuSlack).all());
+  REQUIRE((rep.injectivity_witness->first - rep.injectivity_witness->second).norm() > kWitnessDistinctRel * diam);
+  REQUIRE((ref.map_local(s1) - ref.map_local(s2)).norm() <= kWitnessImageRel * diam);
+}
+
 // Soundness checks that hold for any verdict. When `bound_violation` is given, a lower bound above a
 // sample is recorded there (with a description) instead of failing at once, so a population test can
 // report how often it happens.
@@ -126,6 +147,7 @@ void check_sound(const ValidityReport& rep, const Sampled& s, const ReferenceLat
   }
   if (rep.jacobian_positive) REQUIRE(rep.min_det_lower_bound > 0.0);
   if (rep.verdict == Verdict::Fold) check_folds(rep, ref, tol);
+  if (rep.verdict == Verdict::NotInjective) check_witness(rep, ref);
   if (s.min_det < kClearFold) REQUIRE(rep.verdict == Verdict::Fold);
 }
 
@@ -304,15 +326,27 @@ TEST_CASE("certificate: a global lattice bent so its image overlaps itself is no
   REQUIRE_FALSE(rep.injective);
   check_sound(rep, s, ref);
   CHECK((rep.verdict == Verdict::NotInjective || rep.verdict == Verdict::Undecided));
-  if (rep.verdict == Verdict::NotInjective) {
-    // A witness, if given, is two distinct points of the box with one image.
-    REQUIRE(rep.injectivity_witness.has_value());
-    const Vec3& w1 = rep.injectivity_witness->first;
-    const Vec3& w2 = rep.injectivity_witness->second;
-    CHECK(ffd::test::ReferenceLattice::inside(ref.local(w1).cwiseMax(0.0).cwiseMin(1.0)));
-    CHECK((w1 - w2).norm() > 1e-6 * diam);
-    CHECK((ref.map_local(ref.local(w1)) - ref.map_local(ref.local(w2))).norm() <= 1e-9 * diam);
+  if (rep.verdict == Verdict::NotInjective) check_witness(rep, ref);
+}
+
+TEST_CASE("certificate: not_injective answers carry a genuine witness", "[kernel][certificate]") {
+  // Global lattices with 15%-40% of a cell: det J mostly positive, the near-affine rule mostly fails, so the
+  // default witness search runs; random lattices like these are almost always injective, so any
+  // not_injective answer must be backed by a real pair of points.
+  Rng rng(306);
+  int searched = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const BernsteinLattice lat = ffd::test::random_global_lattice(rng, ffd::test::random_frame(rng),
+                                                                  ffd::test::random_degree(rng, 2, 3),
+                                                                  ffd::test::uniform(rng, 0.15, 0.4));
+    const ReferenceLattice ref(lat);
+    const ValidityReport rep = BernsteinStage(lat).certify();
+    const Sampled s = dense_sample(ref, 6, 50, rng);
+    INFO("trial " << trial << " verdict " << ffd::kernel::to_string(rep.verdict) << " rule " << rep.rule);
+    check_sound(rep, s, ref);
+    if (rep.jacobian_positive && rep.rule.find("near_affine(failed)") != std::string::npos) ++searched;
   }
+  CHECK(searched >= 5);  // premise: the witness search really ran
 }
 
 TEST_CASE("certificate: local lattices with positive det J are valid by the rest boundary", "[kernel][certificate]") {
@@ -389,4 +423,25 @@ TEST_CASE("certificate: an orientation-reversing affine lattice is a fold everyw
   REQUIRE(rep.verdict == Verdict::Fold);
   check_folds(rep, ref, 1e-12);
   for (const ffd::kernel::Fold& f : rep.folds) CHECK(std::abs(f.det + 1.0) <= 1e-12);
+}
+
+TEST_CASE("certificate: the lower bound is proven even when the box budget runs out", "[kernel][certificate]") {
+  // The (4,4,4) constructed fold has det J ~ -0.90 near stu (0.71, 0.5, 0.5). With a tiny budget the answer
+  // may be undecided or a fold, but min_det_lower_bound must still be below the true minimum: the boxes
+  // left unexamined count with their coefficient minimum.
+  const Frame frame = Frame::axis_aligned(Vec3::Zero(), Vec3::Ones());
+  const ffd::test::FoldedLattice folded = ffd::test::folded_lattice(frame, {4, 4, 4}, 1, 2, 6.0);
+  double true_min = std::numeric_limits<double>::infinity();
+  for (int a = 0; a <= 200; ++a) true_min = std::min(true_min, folded.closed_form_det(Vec3(a / 200.0, 0.5, 0.5)));
+  REQUIRE(true_min < -0.9);
+  const BernsteinStage stage(folded.lattice);
+  for (long budget : {1L, 2L, 3L, 5L, 8L, 20000L}) {
+    CertifyOptions options;
+    options.max_boxes = budget;
+    const ValidityReport rep = stage.certify(options);
+    INFO("max_boxes " << budget << " verdict " << ffd::kernel::to_string(rep.verdict) << " lower bound "
+                      << rep.min_det_lower_bound << " boxes " << rep.boxes_examined);
+    CHECK(rep.verdict != Verdict::Valid);
+    CHECK(rep.min_det_lower_bound <= true_min);
+  }
 }
