@@ -48,6 +48,18 @@ constexpr double kAffineRel = 1e-13;
 // Keep test points this far (stu) from the faces where a global lattice jumps, so a one-ulp difference
 // in the inside test cannot flip a point between the two branches.
 constexpr double kFaceGap = 1e-6;
+// The float path computes stu in float (error ~1e-6 of the box for coordinates ~10x the box size): a
+// float point closer than this to a face may legitimately land on the other side of it, where a global
+// lattice jumps, so float comparisons skip such points.
+constexpr double kFloatFaceGap = 1e-4;
+
+bool near_face(const ReferenceLattice& ref, const Vec3& x, double gap) {
+  const Vec3 stu = ref.local(x);
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(stu[a]) < gap || std::abs(stu[a] - 1.0) < gap) return true;
+  }
+  return false;
+}
 
 // Coordinate scale of a lattice: the largest control point or corner coordinate plus the diameter.
 double coordinate_scale(const BernsteinLattice& lat) {
@@ -208,7 +220,9 @@ TEST_CASE("lattice: single and batch forward map match the naive reference", "[k
               kMapRel * scale);
       const Vec3 xf(in_f[3 * q], in_f[3 * q + 1], in_f[3 * q + 2]);
       const Vec3 expected_f = ref.map(xf);
-      REQUIRE((Vec3(out_f[3 * q], out_f[3 * q + 1], out_f[3 * q + 2]) - expected_f).norm() <= kFloatRel * scale);
+      if (!near_face(ref, xf, kFloatFaceGap)) {
+        REQUIRE((Vec3(out_f[3 * q], out_f[3 * q + 1], out_f[3 * q + 2]) - expected_f).norm() <= kFloatRel * scale);
+      }
     }
     // map_local is the polynomial at any stu, including outside the cube.
     for (int q = 0; q < 20; ++q) {
@@ -259,7 +273,10 @@ TEST_CASE("lattice: binding re-applies control point edits like the reference", 
         INFO("trial " << trial << " edit " << edit << " point " << q);
         REQUIRE((Vec3(out[3 * q], out[3 * q + 1], out[3 * q + 2]) - ref.map(pts[q])).norm() <= kMapRel * scale);
         const Vec3 xf(in_f[3 * q], in_f[3 * q + 1], in_f[3 * q + 2]);
-        REQUIRE((Vec3(out_f[3 * q], out_f[3 * q + 1], out_f[3 * q + 2]) - ref.map(xf)).norm() <= kFloatRel * scale);
+        if (!near_face(ref, xf, kFloatFaceGap)) {
+          REQUIRE((Vec3(out_f[3 * q], out_f[3 * q + 1], out_f[3 * q + 2]) - ref.map(xf)).norm() <=
+                  kFloatRel * scale);
+        }
       }
     }
     // A lattice with another degree or frame cannot be applied to this binding.
