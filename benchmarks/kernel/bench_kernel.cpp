@@ -52,7 +52,8 @@ struct Workload {
   std::unique_ptr<ffd::kernel::LatticeBinding<double>> binding;
 };
 
-BernsteinLattice bench_lattice(int degree) {
+// `all_moved`: displace every control point (a global lattice), so no path can exploit untouched points.
+BernsteinLattice bench_lattice(int degree, bool all_moved) {
   ffd::test::Rng rng(20240601u + static_cast<unsigned>(degree));
   ffd::test::RandomFrameOptions options;
   options.min_edge = 1.0;
@@ -62,17 +63,18 @@ BernsteinLattice bench_lattice(int degree) {
   const Degree d{degree, degree, degree};
   // Degree 1 has no interior control points: displace all of them (a global lattice) so the map is not
   // the identity; higher degrees keep one rest layer on every face.
-  if (degree == 1) return ffd::test::random_global_lattice(rng, frame, d, kDisplacementFraction);
+  if (degree == 1 || all_moved) return ffd::test::random_global_lattice(rng, frame, d, kDisplacementFraction);
   return ffd::test::displaced_lattice(rng, frame, d, kDisplacementFraction, ffd::test::uniform_layers(1));
 }
 
-// One workload per degree, built on first use and kept for the whole run.
-Workload& workload(int degree) {
-  static std::map<int, Workload> cache;
-  auto it = cache.find(degree);
+// One workload per (degree, all_moved), built on first use and kept for the whole run.
+Workload& workload(int degree, bool all_moved = false) {
+  static std::map<std::pair<int, bool>, Workload> cache;
+  const std::pair<int, bool> key(degree, all_moved);
+  auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  Workload& w = cache[degree];
-  w.lattice = std::make_unique<BernsteinLattice>(bench_lattice(degree));
+  Workload& w = cache[key];
+  w.lattice = std::make_unique<BernsteinLattice>(bench_lattice(degree, all_moved));
   w.stage = std::make_unique<BernsteinStage>(*w.lattice);
   w.n = point_count();
   ffd::test::Rng rng(7u + static_cast<unsigned>(degree));
@@ -94,8 +96,8 @@ Workload& workload(int degree) {
   return w;
 }
 
-void forward_double(benchmark::State& state, int degree) {
-  Workload& w = workload(degree);
+void forward_double(benchmark::State& state, int degree, bool all_moved = false) {
+  Workload& w = workload(degree, all_moved);
   for (auto _ : state) {
     w.lattice->map(w.in.data(), w.out.data(), w.n);
     benchmark::DoNotOptimize(w.out.data());
@@ -125,6 +127,9 @@ void forward_naive_deg3_double(benchmark::State& state) {
 void forward_deg1_double(benchmark::State& state) { forward_double(state, 1); }
 void forward_deg3_double(benchmark::State& state) { forward_double(state, 3); }
 void forward_deg5_double(benchmark::State& state) { forward_double(state, 5); }
+// Not one of the names: the same map with every control point displaced, for comparison with
+// forward_deg3_double (whose lattice moves only its 8 interior points).
+void forward_deg3_double_all_moved(benchmark::State& state) { forward_double(state, 3, true); }
 
 void forward_deg3_float(benchmark::State& state) {
   Workload& w = workload(3);
@@ -182,6 +187,7 @@ BENCHMARK(forward_deg1_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_deg3_float)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_deg5_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_deg3_double_all_moved)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(bind_apply_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(inverse_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(certify_deg3)->Unit(benchmark::kMicrosecond)->UseRealTime();
