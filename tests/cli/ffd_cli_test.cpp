@@ -181,7 +181,7 @@ TEST_CASE("ffd lattice init: an unwritable -o exits 1 naming the path, writing n
   CHECK_FALSE(fs::exists(scratch() / "no-such-dir"));
 }
 
-TEST_CASE("ffd: subcommands have --help; a missing or unknown subcommand is a usage error", "[cli]") {
+TEST_CASE("ffd: subcommands have --help, and a missing or unknown subcommand is a usage error", "[cli]") {
   for (const char* cmd : {"--help", "lattice --help", "lattice init --help", "check --help", "map --help", "inverse --help"}) {
     const Run r = run_ffd(cmd);
     CHECK(r.code == 0);
@@ -269,7 +269,7 @@ TEST_CASE("ffd check: a bar bent to overlap itself is not valid (exit 3)", "[cli
   CHECK((verdict == "not_injective" || verdict == "undecided"));
 }
 
-TEST_CASE("ffd check: a global affine scaling is valid; a two-stage stack reports both stages", "[cli][check]") {
+TEST_CASE("ffd check: a global affine scaling is valid, and a two-stage stack reports both stages", "[cli][check]") {
   const Frame frame = Frame::axis_aligned(Vec3(-1, -1, -1), Vec3(1, 1, 1));
   const BernsteinLattice grow = ffd::test::affine_lattice(frame, {2, 2, 2}, 1.5 * ffd::test::Mat3::Identity(), Vec3::Zero());
   DeformationStack stack = one_stage(grow, "grow");
@@ -295,6 +295,14 @@ TEST_CASE("ffd check: a malformed or missing stack exits 1 naming file, field an
   CHECK(r.out.empty());
   CHECK(contains(r.err, "short.json:"));
   CHECK(contains(r.err, "stages[0].control_points has 63 entries, expected 64 for degree [3,3,3]"));
+
+  // A SOLID that cannot be read is invalid input too, reported before any certificate work.
+  ffd::io::write_stack(one_stage(BernsteinLattice(Frame::axis_aligned(Vec3(0, 0, 0), Vec3(1, 1, 1)), {1, 1, 1})),
+                       file("fine.json"));
+  const Run no_solid = run_ffd("check fine.json --solid none.stl");
+  CHECK(no_solid.code == 1);
+  CHECK(no_solid.out.empty());
+  CHECK(contains(no_solid.err, "none.stl"));
 
   const Run missing = run_ffd("check none.json");
   CHECK(missing.code == 1);
