@@ -6,6 +6,7 @@
 #include "ffd/io/solid_file.hpp"
 #include "ffd/solids/mesh_solid.hpp"
 
+#include <Eigen/Geometry>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/OBJ.h>
 #include <CGAL/IO/OFF.h>

@@ -4,6 +4,7 @@
 #include "ffd/io/errors.hpp"
 #include "ffd/io/mesh_file.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
 #include <cstdint>

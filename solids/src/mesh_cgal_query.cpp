@@ -7,6 +7,7 @@
 
 #include "ffd/solids/mesh_repair.hpp"
 
+#include <Eigen/Geometry>
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>

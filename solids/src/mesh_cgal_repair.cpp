@@ -3,6 +3,7 @@
 #include "ffd/solids/mesh_repair.hpp"
 #include "ffd/solids/triangle_mesh.hpp"
 
+#include <Eigen/Geometry>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>

@@ -5,6 +5,7 @@
 #include "ffd/kernel/bernstein.hpp"
 #include "ffd/solids/mesh_quadrature.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>

@@ -1,6 +1,7 @@
 // Sample meshes (see mesh_shapes.hpp).
 #include "ffd/solids/mesh_shapes.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <map>
 

@@ -5,6 +5,7 @@
 #include "ffd/solids/mesh_repair.hpp"
 #include "mesh_query.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -2,6 +2,7 @@
 // consistent winding) and the signed volume, used by check_mesh() and by the warp's own bookkeeping.
 #include "ffd/solids/mesh_repair.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
