@@ -526,6 +526,11 @@ TEST_CASE("stack_json: refuses a degree below 1 or above kMaxDegree, or not an i
   doc["stages"][0]["degree"][1] = 0;
   std::string text = doc.dump(2);
   check_refusal(text, "stages[0].degree[1] is 0", line_of(text, "\"degree\"") + 2);
+  // The last entry of a multi-line array: the parser has read the newline after it, the line is still its own.
+  doc = two_stage_doc();
+  doc["stages"][0]["degree"][2] = 0;
+  text = doc.dump(2);
+  check_refusal(text, "stages[0].degree[2] is 0", line_of(text, "\"degree\"") + 3);
 }
 
 TEST_CASE("stack_json: refuses both or neither of control_points and displacements", "[io][stack_json]") {
