@@ -34,6 +34,13 @@ list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/Open
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 set(CGAL_DATA_DIR "${CMAKE_SOURCE_DIR}/tests/data")
 
+# CTest before CGAL: CGAL's config declares option(BUILD_TESTING ... OFF), which would otherwise be cached
+# first and silently disable every test.
+if(FFD_BUILD_TESTS)
+  set(BUILD_TESTING ON CACHE BOOL "Build the tests (driven by FFD_BUILD_TESTS)" FORCE)
+  include(CTest)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -49,7 +56,6 @@ add_subdirectory(cli)
 
 if(FFD_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
-  include(CTest)
   include(Catch)
   add_subdirectory(tests)
 endif()

@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh openscad
 cd build
-ctest --output-on-failure -j "${FFD_JOBS:-$(nproc)}" --timeout 900
+ctest --no-tests=error --output-on-failure -j "${FFD_JOBS:-$(nproc)}" --timeout 900

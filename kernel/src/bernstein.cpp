@@ -10,9 +10,10 @@ namespace ffd::kernel {
 double binomial(int n, int k) {
   if (k < 0 || k > n) return 0.0;
   k = std::min(k, n - k);
-  double r = 1.0;
-  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-  return std::round(r);
+  // Integer recurrence r_i = r_{i-1} (n-k+i) / i, exact at each step (r_{i-1}(n-k+i) = i C(n-k+i, i)).
+  unsigned __int128 r = 1;
+  for (int i = 1; i <= k; ++i) r = r * static_cast<unsigned>(n - k + i) / static_cast<unsigned>(i);
+  return static_cast<double>(r);
 }
 
 namespace {

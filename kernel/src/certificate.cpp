@@ -84,6 +84,8 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
       }
     }
     if (worst <= err) {
+      // The box's minimum coefficient still bounds det J below on it (convex hull property).
+      lower = std::min(lower, minc - err);
       const Vec3 x = L.frame().to_world(worst_stu);
       bool dup = false;
       for (Fold& f : rep.folds)
@@ -110,12 +112,16 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
     stack.push_back({std::move(halves.first), std::move(ahalves.first), b.lo, mid_hi, b.depth + 1});
   }
   rep.boxes_examined = boxes;
+  // Boxes left when a budget ran out bound det J below by their coefficients too.
+  for (const DetBox& b : stack)
+    lower = std::min(lower, b.det.min_coefficient() -
+                                kEps * (base + 2.0 * b.depth * (maxdeg + 1)) * b.abs.max_abs_coefficient());
   if (!stack.empty() && rep.folds.empty()) undecided = true;
   if (!rep.folds.empty()) {
     std::sort(rep.folds.begin(), rep.folds.end(), [](const Fold& a, const Fold& b) { return a.det < b.det; });
     rep.jacobian_positive = false;
     rep.verdict = Verdict::Fold;
-    rep.min_det_lower_bound = std::min(lower, rep.folds.front().det);
+    rep.min_det_lower_bound = lower;
     rep.rule = boxes == 1 ? "bernstein_coefficients" : "subdivision";
     std::ostringstream os;
     os << "det J <= 0 at " << rep.folds.size() << " place(s) found";

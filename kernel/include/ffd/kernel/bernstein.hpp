@@ -13,7 +13,8 @@
 
 namespace ffd::kernel {
 
-/// Binomial coefficient C(n, k) as a double (exact for n <= 60); 0 when k < 0 or k > n.
+/// Binomial coefficient C(n, k) as a double: computed in integers (n <= 120), exact whenever C(n,k) < 2^53
+/// (all n <= 56); 0 when k < 0 or k > n.
 double binomial(int n, int k);
 
 /// Bernstein basis of degree n at t: out[0..n] = B_i^n(t). Uses the stable de Casteljau-like recurrence.
