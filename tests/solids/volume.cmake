@@ -1,4 +1,5 @@
 # Implicit/VDB-solid tests (ffd_add_test calls).
 ffd_add_test(ffd_test_volume
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/implicit_solid_test.cpp
-  LIBS ffd_solids_implicit)
+          ${CMAKE_CURRENT_LIST_DIR}/implicit_json_test.cpp
+  LIBS ffd_solids_implicit ffd_io_implicit)
