@@ -14,6 +14,8 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <random>
@@ -44,15 +46,28 @@ constexpr int kBatch = 1024;
 // Accumulated moments about the reference point: [V, M1 x y z, M2 xx yy zz xy xz yz] before the 1/3, 1/4, 1/5.
 
 struct Sums {
+  // Moments and their Neumaier compensation: many small positive contributions added to a large running sum
+  // would otherwise drift by up to (number of terms) * eps — 1e-11 relative for a million triangles.
   std::array<double, 10> m{};
+  std::array<double, 10> comp{};
   double abs_v = 0.0;       // sum |terms| of the volume (rounding estimate)
   double rule_bound = 0.0;  // bound of neglected Taylor terms of the volume (degree-adaptive rules)
   double adapt_error = 0.0; // sum |level differences| of the volume (adaptive path)
   std::size_t points = 0, pieces = 0;
   int max_degree = 0, max_depth = 0;
 
+  static void neumaier(double& sum, double& c, double x) {
+    const double t = sum + x;
+    c += std::abs(sum) >= std::abs(x) ? (sum - t) + x : (x - t) + sum;
+    sum = t;
+  }
+  double value(int i) const { return m[i] + comp[i]; }
+  // Adds another partial sum (compensated). Partial sums are kept small: each covers a few hundred points.
   void add(const Sums& o) {
-    for (int i = 0; i < 10; ++i) m[i] += o.m[i];
+    for (int i = 0; i < 10; ++i) {
+      neumaier(m[i], comp[i], o.m[i]);
+      comp[i] += o.comp[i];
+    }
     abs_v += o.abs_v;
     rule_bound += o.rule_bound;
     adapt_error += o.adapt_error;
@@ -61,7 +76,8 @@ struct Sums {
     max_degree = std::max(max_degree, o.max_degree);
     max_depth = std::max(max_depth, o.max_depth);
   }
-  // One point's contribution: weight w (includes the 1/2 of the unit triangle), y~ and c = y_a × y_b.
+  // One point's contribution (plain sum: callers accumulate a few points, then add() the partial sum):
+  // weight w (includes the 1/2 of the unit triangle), y~ and c = y_a × y_b.
   void add_point(double w, const Vec3& y, const Vec3& c) {
     const double wq = w * y.dot(c);
     m[0] += wq;
@@ -80,9 +96,9 @@ struct Sums {
 
 Moments to_moments(const Sums& s) {
   Moments mo;
-  mo.m0 = s.m[0] / 3.0;
-  mo.m1 = Vec3(s.m[1], s.m[2], s.m[3]) / 4.0;
-  mo.m2 << s.m[4], s.m[7], s.m[8], s.m[7], s.m[5], s.m[9], s.m[8], s.m[9], s.m[6];
+  mo.m0 = s.value(0) / 3.0;
+  mo.m1 = Vec3(s.value(1), s.value(2), s.value(3)) / 4.0;
+  mo.m2 << s.value(4), s.value(7), s.value(8), s.value(7), s.value(5), s.value(9), s.value(8), s.value(9), s.value(6);
   mo.m2 /= 5.0;
   return mo;
 }
@@ -252,115 +268,129 @@ class LocalPolynomial {
   double a0_volume_ = 0.0;
 };
 
-// Bernstein basis values and derivatives of degree n at kLanes points: b[i*kLanes + lane].
-inline void basis_lanes(int n, const double* x, double* b, double* db) {
-  for (int l = 0; l < kLanes; ++l) b[l] = 1.0;
+// One vector of kLanes doubles (GCC/Clang vector extension: a single AVX-512 register here, split into
+// narrower operations elsewhere), so the lane loops below are SIMD by construction.
+typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
+
+inline Lanes load_lanes(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store_lanes(double* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+
+// Bernstein basis values and derivatives of degree n at kLanes points: b[i], db[i] for i = 0..n.
+inline void basis_lanes(int n, const Lanes& x, Lanes* b, Lanes* db) {
+  const Lanes one = x - x + 1.0;
+  const Lanes xm = one - x;
+  b[0] = one;
   for (int d = 1; d < n; ++d) {  // degree n-1 first
-    double saved[kLanes] = {};
+    Lanes saved = one - one;
     for (int i = 0; i < d; ++i) {
-      for (int l = 0; l < kLanes; ++l) {
-        const double tmp = b[i * kLanes + l];
-        b[i * kLanes + l] = saved[l] + (1.0 - x[l]) * tmp;
-        saved[l] = x[l] * tmp;
-      }
+      const Lanes tmp = b[i];
+      b[i] = saved + xm * tmp;
+      saved = x * tmp;
     }
-    for (int l = 0; l < kLanes; ++l) b[d * kLanes + l] = saved[l];
+    b[d] = saved;
   }
   const double nn = n;
-  for (int l = 0; l < kLanes; ++l) db[l] = -nn * b[l];
-  for (int i = 1; i < n; ++i)
-    for (int l = 0; l < kLanes; ++l) db[i * kLanes + l] = nn * (b[(i - 1) * kLanes + l] - b[i * kLanes + l]);
-  for (int l = 0; l < kLanes; ++l) db[n * kLanes + l] = nn * b[(n - 1) * kLanes + l];
-  double saved[kLanes] = {};
+  db[0] = -nn * b[0];
+  for (int i = 1; i < n; ++i) db[i] = nn * (b[i - 1] - b[i]);
+  db[n] = nn * b[n - 1];
+  Lanes saved = one - one;
   for (int i = 0; i < n; ++i) {
-    for (int l = 0; l < kLanes; ++l) {
-      const double tmp = b[i * kLanes + l];
-      b[i * kLanes + l] = saved[l] + (1.0 - x[l]) * tmp;
-      saved[l] = x[l] * tmp;
-    }
+    const Lanes tmp = b[i];
+    b[i] = saved + xm * tmp;
+    saved = x * tmp;
   }
-  for (int l = 0; l < kLanes; ++l) b[n * kLanes + l] = saved[l];
+  b[n] = saved;
 }
 
-void LocalPolynomial::eval(const double* s, const double* t, const double* u, double (&y)[3][kLanes],
-                           double (&ds)[3][kLanes], double (&dt)[3][kLanes], double (&du)[3][kLanes],
-                           std::vector<double>& scratch) const {
-  const int L = deg_[0], M = deg_[1], N = deg_[2];
-  const std::size_t nb = std::size_t(L + M + N + 3) * kLanes;
-  const std::size_t nq = std::size_t(L + 1) * (M + 1) * 3 * kLanes;
-  const std::size_t nr = std::size_t(L + 1) * 3 * kLanes;
-  scratch.resize(2 * nb + 2 * nq + 3 * nr);
-  double* bs = scratch.data();
-  double* bt = bs + (L + 1) * kLanes;
-  double* bu = bt + (M + 1) * kLanes;
-  double* dbs = bs + nb;
-  double* dbt = dbs + (L + 1) * kLanes;
-  double* dbu = dbt + (M + 1) * kLanes;
-  double* Q = bs + 2 * nb;
-  double* Qu = Q + nq;
-  double* R = Qu + nq;
-  double* Rt = R + nr;
-  double* Ru = Rt + nr;
-  basis_lanes(L, s, bs, dbs);
-  basis_lanes(M, t, bt, dbt);
-  basis_lanes(N, u, bu, dbu);
+// The contraction of eval(): degrees as template parameters (L, M, N > 0, unrolled by the compiler) for the
+// common low degrees, or 0 for "read them at run time".
+template <int kL, int kM, int kN>
+void eval_net(const kernel::Degree& deg, const std::array<std::vector<double>, 3>& net, const double* s,
+              const double* t, const double* u, double (&y)[3][kLanes], double (&ds)[3][kLanes],
+              double (&dt)[3][kLanes], double (&du)[3][kLanes], std::vector<double>& scratch) {
+  const int L = kL ? kL : deg[0], M = kM ? kM : deg[1], N = kN ? kN : deg[2];
+  // Scratch (in units of Lanes): bases 2 (L+M+N+3); Q, Qu: 3 (L+1)(M+1) each; R, Rt, Ru: 3 (L+1) each.
+  const std::size_t nb = std::size_t(L + M + N + 3), nq = std::size_t(L + 1) * (M + 1) * 3, nr = std::size_t(L + 1) * 3;
+  const std::size_t need = (2 * nb + 2 * nq + 3 * nr + 1) * kLanes;
+  if (scratch.size() < need) scratch.resize(need);
+  // Align to a whole Lanes (the vector is double-aligned; step to the next 64-byte boundary).
+  auto addr = reinterpret_cast<std::uintptr_t>(scratch.data());
+  Lanes* base = reinterpret_cast<Lanes*>((addr + sizeof(Lanes) - 1) / sizeof(Lanes) * sizeof(Lanes));
+  Lanes* bs = base;
+  Lanes* bt = bs + (L + 1);
+  Lanes* bu = bt + (M + 1);
+  Lanes* dbs = base + nb;
+  Lanes* dbt = dbs + (L + 1);
+  Lanes* dbu = dbt + (M + 1);
+  Lanes* Q = base + 2 * nb;
+  Lanes* Qu = Q + nq;
+  Lanes* R = Qu + nq;
+  Lanes* Rt = R + nr;
+  Lanes* Ru = Rt + nr;
+  basis_lanes(L, load_lanes(s), bs, dbs);
+  basis_lanes(M, load_lanes(t), bt, dbt);
+  basis_lanes(N, load_lanes(u), bu, dbu);
+  const Lanes zero = bs[0] - bs[0];
   // Q_ij = sum_k B_k(u) P_ijk and its u-derivative.
   for (int ij = 0; ij < (L + 1) * (M + 1); ++ij) {
     for (int c = 0; c < 3; ++c) {
-      const double* P = net_[c].data() + std::size_t(ij) * (N + 1);
-      double q[kLanes] = {}, qu[kLanes] = {};
+      const double* P = net[c].data() + std::size_t(ij) * (N + 1);
+      Lanes q = zero, qu = zero;
       for (int k = 0; k <= N; ++k) {
-        const double pk = P[k];
-        for (int l = 0; l < kLanes; ++l) {
-          q[l] += bu[k * kLanes + l] * pk;
-          qu[l] += dbu[k * kLanes + l] * pk;
-        }
+        q += bu[k] * P[k];
+        qu += dbu[k] * P[k];
       }
-      double* qo = Q + (std::size_t(ij) * 3 + c) * kLanes;
-      double* quo = Qu + (std::size_t(ij) * 3 + c) * kLanes;
-      for (int l = 0; l < kLanes; ++l) {
-        qo[l] = q[l];
-        quo[l] = qu[l];
-      }
+      Q[ij * 3 + c] = q;
+      Qu[ij * 3 + c] = qu;
     }
   }
   // R_i = sum_j B_j(t) Q_ij, with t- and u-derivatives.
   for (int i = 0; i <= L; ++i) {
     for (int c = 0; c < 3; ++c) {
-      double r[kLanes] = {}, rt[kLanes] = {}, ru[kLanes] = {};
+      Lanes r = zero, rt = zero, ru = zero;
       for (int j = 0; j <= M; ++j) {
-        const double* qo = Q + ((std::size_t(i) * (M + 1) + j) * 3 + c) * kLanes;
-        const double* quo = Qu + ((std::size_t(i) * (M + 1) + j) * 3 + c) * kLanes;
-        for (int l = 0; l < kLanes; ++l) {
-          r[l] += bt[j * kLanes + l] * qo[l];
-          rt[l] += dbt[j * kLanes + l] * qo[l];
-          ru[l] += bt[j * kLanes + l] * quo[l];
-        }
+        const Lanes q = Q[(i * (M + 1) + j) * 3 + c];
+        r += bt[j] * q;
+        rt += dbt[j] * q;
+        ru += bt[j] * Qu[(i * (M + 1) + j) * 3 + c];
       }
-      double* ro = R + (std::size_t(i) * 3 + c) * kLanes;
-      double* rto = Rt + (std::size_t(i) * 3 + c) * kLanes;
-      double* ruo = Ru + (std::size_t(i) * 3 + c) * kLanes;
-      for (int l = 0; l < kLanes; ++l) {
-        ro[l] = r[l];
-        rto[l] = rt[l];
-        ruo[l] = ru[l];
-      }
+      R[i * 3 + c] = r;
+      Rt[i * 3 + c] = rt;
+      Ru[i * 3 + c] = ru;
     }
   }
   for (int c = 0; c < 3; ++c) {
-    for (int l = 0; l < kLanes; ++l) y[c][l] = ds[c][l] = dt[c][l] = du[c][l] = 0.0;
+    Lanes vy = zero, vs = zero, vt = zero, vu = zero;
     for (int i = 0; i <= L; ++i) {
-      const double* ro = R + (std::size_t(i) * 3 + c) * kLanes;
-      const double* rto = Rt + (std::size_t(i) * 3 + c) * kLanes;
-      const double* ruo = Ru + (std::size_t(i) * 3 + c) * kLanes;
-      for (int l = 0; l < kLanes; ++l) {
-        y[c][l] += bs[i * kLanes + l] * ro[l];
-        ds[c][l] += dbs[i * kLanes + l] * ro[l];
-        dt[c][l] += bs[i * kLanes + l] * rto[l];
-        du[c][l] += bs[i * kLanes + l] * ruo[l];
-      }
+      vy += bs[i] * R[i * 3 + c];
+      vs += dbs[i] * R[i * 3 + c];
+      vt += bs[i] * Rt[i * 3 + c];
+      vu += bs[i] * Ru[i * 3 + c];
+    }
+    store_lanes(y[c], vy);
+    store_lanes(ds[c], vs);
+    store_lanes(dt[c], vt);
+    store_lanes(du[c], vu);
+  }
+}
+
+void LocalPolynomial::eval(const double* s, const double* t, const double* u, double (&y)[3][kLanes],
+                           double (&ds)[3][kLanes], double (&dt)[3][kLanes], double (&du)[3][kLanes],
+                           std::vector<double>& scratch) const {
+  // Unrolled instances for equal degrees 1..3 (the usual lattices), the generic loop otherwise.
+  if (deg_[0] == deg_[1] && deg_[1] == deg_[2]) {
+    switch (deg_[0]) {
+      case 1: return eval_net<1, 1, 1>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
+      case 2: return eval_net<2, 2, 2>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
+      case 3: return eval_net<3, 3, 3>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
+      default: break;
     }
   }
+  eval_net<0, 0, 0>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
 }
 
 std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage, const kernel::PolynomialPiece& piece,
@@ -618,37 +648,45 @@ void flush(const LocalPolynomial& lp, Batch& b, Sums& sums) {
     b.w[i] = 0.0;
     b.ns[i] = b.nt[i] = b.nu[i] = 0.0;
   }
-  double acc[11][kLanes] = {};
+  Lanes acc[11];
+  for (Lanes& v : acc) v = load_lanes(b.w.data()) * 0.0;
   double y[3][kLanes], ds[3][kLanes], dt[3][kLanes], du[3][kLanes];
   for (int base = 0; base < padded; base += kLanes) {
     lp.eval(&b.s[base], &b.t[base], &b.u[base], y, ds, dt, du, b.scratch);
-    for (int l = 0; l < kLanes; ++l) {
-      // c = ns (Dt × Du) + nt (Du × Ds) + nu (Ds × Dt) = cof(D) N_sigma = y_a × y_b.
-      const double ns = b.ns[base + l], nt = b.nt[base + l], nu = b.nu[base + l];
-      const double c0 = ns * (dt[1][l] * du[2][l] - dt[2][l] * du[1][l]) + nt * (du[1][l] * ds[2][l] - du[2][l] * ds[1][l]) +
-                        nu * (ds[1][l] * dt[2][l] - ds[2][l] * dt[1][l]);
-      const double c1 = ns * (dt[2][l] * du[0][l] - dt[0][l] * du[2][l]) + nt * (du[2][l] * ds[0][l] - du[0][l] * ds[2][l]) +
-                        nu * (ds[2][l] * dt[0][l] - ds[0][l] * dt[2][l]);
-      const double c2 = ns * (dt[0][l] * du[1][l] - dt[1][l] * du[0][l]) + nt * (du[0][l] * ds[1][l] - du[1][l] * ds[0][l]) +
-                        nu * (ds[0][l] * dt[1][l] - ds[1][l] * dt[0][l]);
-      const double yx = y[0][l], yy = y[1][l], yz = y[2][l];
-      const double wq = b.w[base + l] * (yx * c0 + yy * c1 + yz * c2);
-      acc[0][l] += wq;
-      acc[1][l] += wq * yx;
-      acc[2][l] += wq * yy;
-      acc[3][l] += wq * yz;
-      acc[4][l] += wq * yx * yx;
-      acc[5][l] += wq * yy * yy;
-      acc[6][l] += wq * yz * yz;
-      acc[7][l] += wq * yx * yy;
-      acc[8][l] += wq * yx * yz;
-      acc[9][l] += wq * yy * yz;
-      acc[10][l] += std::abs(wq);
-    }
+    const Lanes sx = load_lanes(ds[0]), sy = load_lanes(ds[1]), sz = load_lanes(ds[2]);
+    const Lanes tx = load_lanes(dt[0]), ty = load_lanes(dt[1]), tz = load_lanes(dt[2]);
+    const Lanes ux = load_lanes(du[0]), uy = load_lanes(du[1]), uz = load_lanes(du[2]);
+    const Lanes ns = load_lanes(&b.ns[base]), nt = load_lanes(&b.nt[base]), nu = load_lanes(&b.nu[base]);
+    // c = ns (Dt × Du) + nt (Du × Ds) + nu (Ds × Dt) = cof(D) N_sigma = y_a × y_b.
+    const Lanes c0 = ns * (ty * uz - tz * uy) + nt * (uy * sz - uz * sy) + nu * (sy * tz - sz * ty);
+    const Lanes c1 = ns * (tz * ux - tx * uz) + nt * (uz * sx - ux * sz) + nu * (sz * tx - sx * tz);
+    const Lanes c2 = ns * (tx * uy - ty * ux) + nt * (ux * sy - uy * sx) + nu * (sx * ty - sy * tx);
+    const Lanes yx = load_lanes(y[0]), yy = load_lanes(y[1]), yz = load_lanes(y[2]);
+    const Lanes wq = load_lanes(&b.w[base]) * (yx * c0 + yy * c1 + yz * c2);
+    acc[0] += wq;
+    acc[1] += wq * yx;
+    acc[2] += wq * yy;
+    acc[3] += wq * yz;
+    acc[4] += wq * yx * yx;
+    acc[5] += wq * yy * yy;
+    acc[6] += wq * yz * yz;
+    acc[7] += wq * yx * yy;
+    acc[8] += wq * yx * yz;
+    acc[9] += wq * yy * yz;
+    double w_abs[kLanes];
+    store_lanes(w_abs, wq);
+    for (double& v : w_abs) v = std::abs(v);
+    acc[10] += load_lanes(w_abs);
   }
-  for (int q = 0; q < 10; ++q)
-    for (int l = 0; l < kLanes; ++l) sums.m[q] += acc[q][l];
-  for (int l = 0; l < kLanes; ++l) sums.abs_v += acc[10][l];
+  double lane[kLanes];
+  Sums part;
+  for (int q = 0; q < 10; ++q) {
+    store_lanes(lane, acc[q]);
+    for (int l = 0; l < kLanes; ++l) part.m[q] += lane[l];
+  }
+  store_lanes(lane, acc[10]);
+  for (int l = 0; l < kLanes; ++l) part.abs_v += lane[l];
+  sums.add(part);
   sums.points += b.n;
   b.n = 0;
 }
@@ -658,10 +696,12 @@ void integrate_identity(const ExactContext& ctx, const Vec3& x0, const Vec3& x1,
   const TriangleRule& rule = *ctx.rules[3];
   const Vec3 e1 = x1 - x0, e2 = x2 - x0;
   const Vec3 c = e1.cross(e2);
+  Sums part;
   for (std::size_t q = 0; q < rule.weights.size(); ++q) {
     const Vec3 y = x0 + rule.points[q][0] * e1 + rule.points[q][1] * e2 - ctx.r;
-    sums.add_point(0.5 * rule.weights[q], y, c);
+    part.add_point(0.5 * rule.weights[q], y, c);
   }
+  sums.add(part);
   sums.points += rule.weights.size();
   sums.pieces += 1;
   sums.max_degree = std::max(sums.max_degree, 3);
@@ -772,9 +812,9 @@ Sums rule_on(const AdaptiveContext& ctx, const Vec3& x0, const Vec3& x1, const V
 }
 
 double level_difference(const AdaptiveContext& ctx, const Sums& a, const Sums& b) {
-  double d = std::abs(a.m[0] - b.m[0]) / ctx.scale[0];
-  for (int i = 1; i <= 3; ++i) d = std::max(d, std::abs(a.m[i] - b.m[i]) / ctx.scale[1]);
-  for (int i = 4; i <= 9; ++i) d = std::max(d, std::abs(a.m[i] - b.m[i]) / ctx.scale[2]);
+  double d = std::abs(a.value(0) - b.value(0)) / ctx.scale[0];
+  for (int i = 1; i <= 3; ++i) d = std::max(d, std::abs(a.value(i) - b.value(i)) / ctx.scale[1]);
+  for (int i = 4; i <= 9; ++i) d = std::max(d, std::abs(a.value(i) - b.value(i)) / ctx.scale[2]);
   return d;
 }
 
@@ -792,7 +832,7 @@ Sums adapt(const AdaptiveContext& ctx, const Vec3& x0, const Vec3& x1, const Vec
   const double diff = level_difference(ctx, coarse, fine);
   fine.points += coarse.points;
   if (diff <= tol || depth >= ctx.max_depth) {
-    fine.adapt_error = std::abs(fine.m[0] - coarse.m[0]);
+    fine.adapt_error = std::abs(fine.value(0) - coarse.value(0));
     fine.max_depth = depth;
     return fine;
   }
@@ -926,7 +966,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
           return a;
         });
     if (progress.cancelled()) throw Cancelled();
-    const double volume = total.m[0] / 3.0;
+    const double volume = total.value(0) / 3.0;
     const double round = kRoundingUlps * kEps * total.abs_v / 3.0;
     const double bound = total.rule_bound / 3.0;
     const double err = volume != 0.0 ? (round + bound) / std::abs(volume) : std::numeric_limits<double>::infinity();
@@ -974,7 +1014,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) img.extend(Vec3(y[3 * i], y[3 * i + 1], y[3 * i + 2]));
   }
   const double R = std::max(img.diagonal(), 1e-300);
-  const double vscale = std::max(std::abs(level0.m[0]), 1e-300);
+  const double vscale = std::max(std::abs(level0.value(0)), 1e-300);
   ctx.scale[0] = vscale;
   ctx.scale[1] = vscale * R;
   ctx.scale[2] = vscale * R * R;
@@ -998,7 +1038,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
         return a;
       });
   if (progress.cancelled()) throw Cancelled();
-  const double volume = total.m[0] / 3.0;
+  const double volume = total.value(0) / 3.0;
   const double round = kRoundingUlps * kEps * total.abs_v / 3.0;
   const double err = volume != 0.0 ? (total.adapt_error / 3.0 + round) / std::abs(volume)
                                    : std::numeric_limits<double>::infinity();
