@@ -5,6 +5,8 @@
 // the direction to the closest point is nearly tangent. One of the two CGAL translation units of ffd_solids_mesh.
 #include "mesh_query.hpp"
 
+#include "mesh_grid.hpp"
+
 #include "ffd/solids/mesh_repair.hpp"
 
 #include <Eigen/Geometry>
@@ -16,6 +18,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 
@@ -48,6 +51,8 @@ struct MeshQuery::Impl {
   Mesh mesh;
   std::unique_ptr<Tree> tree;
   std::unique_ptr<Side> side;
+  std::unique_ptr<MeshGrid> grid;
+  std::atomic<const MeshGrid*> grid_ready{nullptr};
   std::vector<Vec3> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::vector<Vec3> face_normal;                 // unit
@@ -107,6 +112,35 @@ MeshQuery::MeshQuery(const TriangleMesh& tm) : impl_(std::make_unique<Impl>()) {
   m.tree->build();
   m.tree->accelerate_distance_queries();
   m.side = std::make_unique<Side>(*m.tree);
+}
+
+void MeshQuery::ensure_grid() const {
+  std::call_once(grid_once_, [this] {
+    Impl& m = *impl_;
+    // At most 8M cells (16 MB); regions labelled by the exact ray-parity test.
+    constexpr std::size_t kMaxGridCells = std::size_t(1) << 23;
+    TriangleMesh tm;
+    tm.vertices = m.vertices;
+    tm.triangles = m.triangles;
+    auto grid = std::make_unique<MeshGrid>(
+        tm,
+        [&m](const Vec3& p) -> signed char {
+          const CGAL::Bounded_side bs = (*m.side)(Point(p.x(), p.y(), p.z()));
+          return bs == CGAL::ON_BOUNDED_SIDE ? -1 : (bs == CGAL::ON_UNBOUNDED_SIDE ? 1 : 0);
+        },
+        kMaxGridCells);
+    m.grid_ready.store(grid.get(), std::memory_order_release);
+    m.grid = std::move(grid);
+  });
+}
+
+bool MeshQuery::fast_side(const Vec3& x, double band, signed char& side, double& bound) const {
+  const MeshGrid* g = impl_->grid_ready.load(std::memory_order_acquire);
+  if (!g) {
+    bound = 0.0;
+    return false;
+  }
+  return g->lookup(x, band, side, bound);
 }
 
 MeshQuery::~MeshQuery() = default;

@@ -5,6 +5,7 @@
 #include "ffd/solids/triangle_mesh.hpp"
 
 #include <memory>
+#include <mutex>
 
 namespace ffd::solids::detail {
 
@@ -20,9 +21,16 @@ class MeshQuery {
   /// Const and thread-safe.
   void closest(const kernel::Vec3& x, double& distance, kernel::Vec3& closest, signed char& side) const;
 
+  /// Builds the classification grid (mesh_grid.hpp) if not built yet; thread-safe. Worth it for large batches.
+  void ensure_grid() const;
+  /// O(1) answer from the classification grid: true and the side when x is farther than `band` from the surface
+  /// for sure; false when closest() is needed (always false before ensure_grid()).
+  bool fast_side(const kernel::Vec3& x, double band, signed char& side, double& distance_lower_bound) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  mutable std::once_flag grid_once_;
 };
 
 }  // namespace ffd::solids::detail

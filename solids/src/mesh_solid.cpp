@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <numeric>
@@ -80,9 +81,18 @@ void MeshSolid::closest_points(const double* xyz, std::size_t n, double* distanc
   });
 }
 
+namespace {
+/// Batches at least this large build the O(1) classification grid first (its build costs about as much as
+/// this many exact queries).
+constexpr std::size_t kGridMinQueries = 20000;
+/// Points per parallel block of classify_deformed (buffers reused per thread: no page faults per call).
+constexpr std::size_t kBlock = 512;
+}  // namespace
+
 void MeshSolid::classify(const double* xyz, std::size_t n, double tolerance_world, PointClass* out) const {
   if (!(tolerance_world >= 0.0)) throw kernel::InvalidArgument("classify: tolerance must be >= 0");
   const detail::MeshQuery& q = query();
+  if (n >= kGridMinQueries) q.ensure_grid();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Vec3 x(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
@@ -90,9 +100,14 @@ void MeshSolid::classify(const double* xyz, std::size_t n, double tolerance_worl
         out[i] = PointClass::Outside;
         continue;
       }
+      signed char s;
+      double bound;
+      if (q.fast_side(x, tolerance_world, s, bound)) {
+        out[i] = s < 0 ? PointClass::Inside : PointClass::Outside;
+        continue;
+      }
       double d;
       Vec3 c;
-      signed char s;
       q.closest(x, d, c, s);
       out[i] = (d <= tolerance_world || s == 0) ? PointClass::Boundary : (s < 0 ? PointClass::Inside : PointClass::Outside);
     }
@@ -106,20 +121,39 @@ void MeshSolid::classify_deformed(const kernel::DeformationStack& stack, const d
     return;
   }
   if (!(tolerance_world >= 0.0)) throw kernel::InvalidArgument("classify: tolerance must be >= 0");
-  std::vector<double> src(3 * n);
-  std::vector<kernel::InverseStatus> status(n);
-  stack.inverse(xyz, src.data(), status.data(), n);
   const detail::MeshQuery& q = query();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      if (!(status[i] == kernel::InverseStatus::Converged || status[i] == kernel::InverseStatus::Identity)) {
+  if (n >= kGridMinQueries) q.ensure_grid();
+  struct Buffers {
+    std::vector<double> src;
+    std::vector<kernel::InverseStatus> status;
+  };
+  tbb::enumerable_thread_specific<Buffers> buffers;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
+    Buffers& buf = buffers.local();
+    const std::size_t m = r.size();
+    buf.src.resize(3 * m);
+    buf.status.resize(m);
+    stack.inverse(xyz + 3 * r.begin(), buf.src.data(), buf.status.data(), m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t i = r.begin() + j;
+      const kernel::InverseStatus st = buf.status[j];
+      if (!(st == kernel::InverseStatus::Converged || st == kernel::InverseStatus::Identity)) {
         out[i] = PointClass::Outside;
         continue;
       }
-      const Vec3 x(src[3 * i], src[3 * i + 1], src[3 * i + 2]);
+      const Vec3 x(buf.src[3 * j], buf.src[3 * j + 1], buf.src[3 * j + 2]);
+      const Mat3 J = st == kernel::InverseStatus::Identity ? Mat3::Identity() : stack.jacobian(x);
+      // d_deformed >= d_source * sigma_min(J) and sigma_min >= 2 |det J| / |J|_F^2 (3x3): a source band wide
+      // enough that a point outside it is outside the deformed band for sure.
+      const double fro2 = J.squaredNorm(), det = std::abs(J.determinant());
+      signed char s;
+      double bound;
+      if (det > 0.0 && q.fast_side(x, tolerance_world * fro2 / (2.0 * det), s, bound)) {
+        out[i] = s < 0 ? PointClass::Inside : PointClass::Outside;
+        continue;
+      }
       double d;
       Vec3 c;
-      signed char s;
       q.closest(x, d, c, s);
       if (s == 0 || d == 0.0) {
         out[i] = PointClass::Boundary;
@@ -127,7 +161,6 @@ void MeshSolid::classify_deformed(const kernel::DeformationStack& stack, const d
       }
       // First-order distance in the deformed space: phi / |grad psi| with grad psi = J^-T g (g = grad phi).
       const Vec3 g = (x - c) / d;
-      const Mat3 J = stack.jacobian(x);
       const Vec3 w = J.transpose().partialPivLu().solve(g);
       const double wn = w.norm();
       const double d_deformed = (std::isfinite(wn) && wn > 0.0) ? d / wn : 0.0;
