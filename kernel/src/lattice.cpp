@@ -3,8 +3,6 @@
 #include "ffd/kernel/lattice.hpp"
 
 #include <Eigen/Dense>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -248,64 +246,5 @@ void BernsteinLattice::affine_part(Mat3& A, Vec3& b) const {
   A = X.topRows<3>().transpose();
   b = X.row(3).transpose();
 }
-
-// ---------------------------------------------------------------------------------------------------------
-// LatticeBinding: bases computed once per point, re-applied after edits.
-
-template <class T>
-LatticeBinding<T>::LatticeBinding(const BernsteinLattice& lattice, const T* xyz, std::size_t n)
-    : frame_(lattice.frame()), degree_(lattice.degree()), n_(n), rest_(xyz, xyz + 3 * n), inside_(n) {
-  const int nb = degree_[0] + degree_[1] + degree_[2] + 3;
-  bases_.assign(nb * n, T(0));
-  for (std::size_t p = 0; p < n; ++p) {
-    const Vec3 x(xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2]);
-    const Vec3 stu = frame_.to_local(x);
-    inside_[p] = in_unit_cube(stu) ? 1 : 0;
-    if (!inside_[p]) continue;
-    T* b = &bases_[nb * p];
-    bernstein_basis<T>(degree_[0], T(stu[0]), b);
-    bernstein_basis<T>(degree_[1], T(stu[1]), b + degree_[0] + 1);
-    bernstein_basis<T>(degree_[2], T(stu[2]), b + degree_[0] + degree_[1] + 2);
-  }
-}
-
-template <class T>
-void LatticeBinding<T>::apply(const BernsteinLattice& lattice, T* out) const {
-  if (lattice.degree() != degree_ || !lattice.frame().origin().isApprox(frame_.origin(), 0.0) ||
-      lattice.frame().axes() != frame_.axes())
-    throw InvalidArgument("LatticeBinding::apply: lattice frame or degree differs from the one bound");
-  const int l = degree_[0], m = degree_[1], nn = degree_[2];
-  const int nb = l + m + nn + 3;
-  std::vector<T> P(3 * lattice.num_control_points());
-  for (int q = 0; q < lattice.num_control_points(); ++q)
-    for (int c = 0; c < 3; ++c) P[3 * q + c] = T(lattice.control_points()[q][c]);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-  for (std::size_t p = r.begin(); p < r.end(); ++p) {
-    if (!inside_[p]) {
-      for (int c = 0; c < 3; ++c) out[3 * p + c] = rest_[3 * p + c];
-      continue;
-    }
-    const T* bs = &bases_[nb * p];
-    const T* bt = bs + l + 1;
-    const T* bu = bt + m + 1;
-    T f[3] = {0, 0, 0};
-    const T* pp = P.data();
-    for (int i = 0; i <= l; ++i) {
-      T a[3] = {0, 0, 0};
-      for (int j = 0; j <= m; ++j) {
-        T q[3] = {0, 0, 0};
-        for (int k = 0; k <= nn; ++k, pp += 3)
-          for (int c = 0; c < 3; ++c) q[c] += bu[k] * pp[c];
-        for (int c = 0; c < 3; ++c) a[c] += bt[j] * q[c];
-      }
-      for (int c = 0; c < 3; ++c) f[c] += bs[i] * a[c];
-    }
-    for (int c = 0; c < 3; ++c) out[3 * p + c] = f[c];
-  }
-  });
-}
-
-template class LatticeBinding<float>;
-template class LatticeBinding<double>;
 
 }  // namespace ffd::kernel

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 namespace ffd::kernel {
@@ -83,32 +84,10 @@ inline void basis_lanes(int n, V t, V* b) {
   }
 }
 
-// Maps W points (AoS in/out, may alias). Lanes outside the box keep their input.
-template <class T, int W>
-inline void map_block(const BatchData<T>& D, const T* in, T* out) {
-  using V = typename LaneType<T>::type;
-  V x, y, z;
-  for (int w = 0; w < W; ++w) {
-    x[w] = in[3 * w];
-    y[w] = in[3 * w + 1];
-    z[w] = in[3 * w + 2];
-  }
-  const V dx = x - D.origin[0], dy = y - D.origin[1], dz = z - D.origin[2];
-  const V s = D.minv[0] * dx + D.minv[1] * dy + D.minv[2] * dz;
-  const V t = D.minv[3] * dx + D.minv[4] * dy + D.minv[5] * dz;
-  const V u = D.minv[6] * dx + D.minv[7] * dy + D.minv[8] * dz;
-  const auto inside = (s >= T(0)) & (s <= T(1)) & (t >= T(0)) & (t <= T(1)) & (u >= T(0)) & (u <= T(1));
-  bool any_inside = false;
-  for (int w = 0; w < W; ++w) any_inside |= inside[w] != 0;
-  if (!any_inside) {
-    if (in != out)
-      for (int q = 0; q < 3 * W; ++q) out[q] = in[q];
-    return;
-  }
-  V bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis];
-  basis_lanes<V, T>(D.l, s, bs);
-  basis_lanes<V, T>(D.m, t, bt);
-  basis_lanes<V, T>(D.n, u, bu);
+// F per lane from the 1D bases: the sparse displacement form or the full k → j → i contraction.
+template <class T, class V>
+inline void contract_lanes(const BatchData<T>& D, const V* bs, const V* bt, const V* bu, const V& x, const V& y,
+                           const V& z, V& fx_out, V& fy_out, V& fz_out) {
   V fx{}, fy{}, fz{};
   if (D.sparse) {
     // F = x + sum over moved control points of B_ijk D_ijk (linear precision: sum B_ijk P0_ijk = x).
@@ -143,6 +122,39 @@ inline void map_block(const BatchData<T>& D, const T* in, T* out) {
       fz += bs[i] * az;
     }
   }
+  fx_out = fx;
+  fy_out = fy;
+  fz_out = fz;
+}
+
+// Maps W points (AoS in/out, may alias). Lanes outside the box keep their input.
+template <class T, int W>
+inline void map_block(const BatchData<T>& D, const T* in, T* out) {
+  using V = typename LaneType<T>::type;
+  V x, y, z;
+  for (int w = 0; w < W; ++w) {
+    x[w] = in[3 * w];
+    y[w] = in[3 * w + 1];
+    z[w] = in[3 * w + 2];
+  }
+  const V dx = x - D.origin[0], dy = y - D.origin[1], dz = z - D.origin[2];
+  const V s = D.minv[0] * dx + D.minv[1] * dy + D.minv[2] * dz;
+  const V t = D.minv[3] * dx + D.minv[4] * dy + D.minv[5] * dz;
+  const V u = D.minv[6] * dx + D.minv[7] * dy + D.minv[8] * dz;
+  const auto inside = (s >= T(0)) & (s <= T(1)) & (t >= T(0)) & (t <= T(1)) & (u >= T(0)) & (u <= T(1));
+  bool any_inside = false;
+  for (int w = 0; w < W; ++w) any_inside |= inside[w] != 0;
+  if (!any_inside) {
+    if (in != out)
+      for (int q = 0; q < 3 * W; ++q) out[q] = in[q];
+    return;
+  }
+  V bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis];
+  basis_lanes<V, T>(D.l, s, bs);
+  basis_lanes<V, T>(D.m, t, bt);
+  basis_lanes<V, T>(D.n, u, bu);
+  V fx, fy, fz;
+  contract_lanes<T, V>(D, bs, bt, bu, x, y, z, fx, fy, fz);
   fx = inside ? fx : x;
   fy = inside ? fy : y;
   fz = inside ? fz : z;
@@ -182,6 +194,72 @@ template <class T>
 void BernsteinLattice::map(const T* xyz_in, T* xyz_out, std::size_t n) const {
   map_batch<T>(*this, xyz_in, xyz_out, n);
 }
+
+// ---- LatticeBinding: bases stored per block of W points (lane-major), re-applied with the same contraction.
+
+template <class T>
+LatticeBinding<T>::LatticeBinding(const BernsteinLattice& lattice, const T* xyz, std::size_t n)
+    : frame_(lattice.frame()), degree_(lattice.degree()), n_(n), rest_(xyz, xyz + 3 * n), inside_(n) {
+  constexpr int W = 64 / sizeof(T);
+  const int nb = degree_[0] + degree_[1] + degree_[2] + 3;
+  const std::size_t blocks = (n + W - 1) / W;
+  bases_.assign(blocks * nb * W, T(0));
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    T b[3 * (kMaxDegree + 1)];
+    for (std::size_t blk = r.begin(); blk < r.end(); ++blk)
+      for (int w = 0; w < W; ++w) {
+        const std::size_t p = blk * W + w;
+        if (p >= n) break;
+        const Vec3 x(xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2]);
+        const Vec3 stu = frame_.to_local(x);
+        inside_[p] = in_unit_cube(stu) ? 1 : 0;
+        if (!inside_[p]) continue;
+        bernstein_basis<T>(degree_[0], T(stu[0]), b);
+        bernstein_basis<T>(degree_[1], T(stu[1]), b + degree_[0] + 1);
+        bernstein_basis<T>(degree_[2], T(stu[2]), b + degree_[0] + degree_[1] + 2);
+        for (int q = 0; q < nb; ++q) bases_[(blk * nb + q) * W + w] = b[q];
+      }
+  });
+}
+
+template <class T>
+void LatticeBinding<T>::apply(const BernsteinLattice& lattice, T* out) const {
+  if (lattice.degree() != degree_ || lattice.frame().origin() != frame_.origin() ||
+      lattice.frame().axes() != frame_.axes())
+    throw InvalidArgument("LatticeBinding::apply: lattice frame or degree differs from the one bound");
+  using V = typename LaneType<T>::type;
+  constexpr int W = 64 / sizeof(T);
+  const BatchData<T> D = make_batch_data<T>(lattice);
+  const int nb = degree_[0] + degree_[1] + degree_[2] + 3;
+  const std::size_t blocks = (n_ + W - 1) / W;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    V bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis];
+    for (std::size_t blk = r.begin(); blk < r.end(); ++blk) {
+      const int count = static_cast<int>(std::min<std::size_t>(W, n_ - blk * W));
+      const T* base = &bases_[blk * nb * W];
+      for (int q = 0; q <= D.l; ++q) std::memcpy(&bs[q], base + q * W, sizeof(V));
+      for (int q = 0; q <= D.m; ++q) std::memcpy(&bt[q], base + (D.l + 1 + q) * W, sizeof(V));
+      for (int q = 0; q <= D.n; ++q) std::memcpy(&bu[q], base + (D.l + D.m + 2 + q) * W, sizeof(V));
+      V x{}, y{}, z{};
+      for (int w = 0; w < count; ++w) {
+        const std::size_t p = blk * W + w;
+        x[w] = rest_[3 * p], y[w] = rest_[3 * p + 1], z[w] = rest_[3 * p + 2];
+      }
+      V fx, fy, fz;
+      contract_lanes<T, V>(D, bs, bt, bu, x, y, z, fx, fy, fz);
+      for (int w = 0; w < count; ++w) {
+        const std::size_t p = blk * W + w;
+        const bool in = inside_[p] != 0;
+        out[3 * p] = in ? fx[w] : x[w];
+        out[3 * p + 1] = in ? fy[w] : y[w];
+        out[3 * p + 2] = in ? fz[w] : z[w];
+      }
+    }
+  });
+}
+
+template class LatticeBinding<float>;
+template class LatticeBinding<double>;
 
 template void BernsteinLattice::map<float>(const float*, float*, std::size_t) const;
 template void BernsteinLattice::map<double>(const double*, double*, std::size_t) const;

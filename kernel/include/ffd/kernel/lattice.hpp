@@ -111,7 +111,7 @@ class LatticeBinding {
   Degree degree_;
   std::size_t n_ = 0;
   std::vector<T> rest_;      // n×3 original points (returned as-is outside the box)
-  std::vector<T> bases_;     // per point: (l+1) + (m+1) + (n+1) basis values
+  std::vector<T> bases_;     // per block of 64/sizeof(T) points, lane-major: (l+1)+(m+1)+(n+1) basis values
   std::vector<unsigned char> inside_;
 };
 
