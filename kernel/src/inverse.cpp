@@ -145,6 +145,14 @@ inline void basis_deriv_lanes(int n, VD t, VD* b, VD* db) {
 struct NetSoA {
   int l, m, n;
   std::vector<double> px, py, pz;
+  // Displacement form (few control points moved): F = X0 + M stu + sum_moved B D.
+  struct Moved {
+    int i, j, k;
+    double d[3];
+  };
+  std::vector<Moved> moved;
+  bool sparse = false;
+  double X0[3], M[9];  // M row-major
 };
 
 // F and [Fs Ft Fu] per lane: f[c] = F_c, d[3*c + a] = dF_c / d(stu)_a. Hierarchical contraction k → j → i.
@@ -153,6 +161,23 @@ inline void eval_lanes(const NetSoA& N, VD s, VD t, VD u, VD* f, VD* d) {
   basis_deriv_lanes(N.l, s, bs, ds);
   basis_deriv_lanes(N.m, t, bt, dt);
   basis_deriv_lanes(N.n, u, bu, du);
+  if (N.sparse) {
+    for (int c = 0; c < 3; ++c) f[c] = N.X0[c] + N.M[3 * c] * s + N.M[3 * c + 1] * t + N.M[3 * c + 2] * u;
+    for (int c = 0; c < 9; ++c) d[c] = splat(N.M[c]);
+    for (const NetSoA::Moved& mv : N.moved) {
+      const VD tu = bt[mv.j] * bu[mv.k];
+      const VD b = bs[mv.i] * tu, bds = ds[mv.i] * tu;
+      const VD sb = bs[mv.i] * bu[mv.k], bdt = sb * dt[mv.j];
+      const VD bdu = bs[mv.i] * bt[mv.j] * du[mv.k];
+      for (int c = 0; c < 3; ++c) {
+        f[c] += b * mv.d[c];
+        d[3 * c] += bds * mv.d[c];
+        d[3 * c + 1] += bdt * mv.d[c];
+        d[3 * c + 2] += bdu * mv.d[c];
+      }
+    }
+    return;
+  }
   for (int c = 0; c < 3; ++c) f[c] = splat(0.0);
   for (int c = 0; c < 9; ++c) d[c] = splat(0.0);
   const double* PX = N.px.data();
@@ -282,6 +307,18 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
     N.px[q] = lattice_.control_points()[q][0];
     N.py[q] = lattice_.control_points()[q][1];
     N.pz[q] = lattice_.control_points()[q][2];
+  }
+  for (int i = 0; i <= N.l; ++i)
+    for (int j = 0; j <= N.m; ++j)
+      for (int k = 0; k <= N.n; ++k) {
+        const Vec3 disp = lattice_.displacement(i, j, k);
+        if (disp != Vec3::Zero()) N.moved.push_back({i, j, k, {disp[0], disp[1], disp[2]}});
+      }
+  // About 20 operations per moved control point against 9 per control point for the full contraction.
+  N.sparse = 20 * N.moved.size() < 9 * static_cast<std::size_t>(np);
+  for (int c = 0; c < 3; ++c) {
+    N.X0[c] = lattice_.frame().origin()[c];
+    for (int a = 0; a < 3; ++a) N.M[3 * c + a] = lattice_.frame().axes()(c, a);
   }
   const double tol = options.tolerance_rel * lattice_.diameter();
   const double tol2 = tol * tol;
