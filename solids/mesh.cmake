@@ -8,6 +8,7 @@ add_library(ffd_solids_mesh_math OBJECT
   src/mesh_solid.cpp
   src/mesh_shapes.cpp
   src/mesh_grid.cpp
+  src/mesh_warp.cpp
 )
 target_link_libraries(ffd_solids_mesh_math PUBLIC ffd_solids_core TBB::tbb)
 # The integrand loops are written as fixed-width lane loops for the vectoriser.

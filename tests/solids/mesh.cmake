@@ -5,5 +5,6 @@ ffd_add_test(ffd_test_mesh
     ${CMAKE_CURRENT_LIST_DIR}/mesh_read_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_mass_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_classify_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/mesh_warp_test.cpp
   LIBS ffd_io_mesh ffd_solids_mesh
 )

@@ -1,0 +1,167 @@
+// Warping mesh solids: large flat triangles bend to the chordal tolerance, the output is a valid solid (checked
+// by CGAL PMP), its volume converges to the exact deformed volume at second order in the edge length (first
+// order in the tolerance), and invalid requests (folded map, solid crossing a global lattice) are refused.
+#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stack.hpp"
+#include "ffd/solids/mesh_repair.hpp"
+#include "ffd/solids/mesh_shapes.hpp"
+#include "ffd/solids/mesh_warp.hpp"
+#include "support/random_lattice.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+using ffd::kernel::BernsteinStage;
+using ffd::kernel::DeformationStack;
+using ffd::kernel::Frame;
+using ffd::kernel::Mat3;
+using ffd::kernel::Vec3;
+using ffd::solids::MeshSolid;
+using ffd::solids::warp_mesh;
+using ffd::solids::WarpOptions;
+using ffd::solids::WarpStatus;
+
+namespace {
+
+DeformationStack one_stage(const ffd::kernel::BernsteinLattice& l) {
+  DeformationStack s;
+  s.push_back(std::make_unique<BernsteinStage>(l));
+  return s;
+}
+
+// A local tricubic lattice around the unit cube's neighbourhood that bends it visibly but stays valid.
+DeformationStack bending_stack(std::uint64_t seed, double fraction) {
+  ffd::test::Rng rng(seed);
+  const Frame frame(Vec3(-1.5, -1.5, -1.5), 3.0 * Mat3::Identity());
+  auto stack = one_stage(ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, fraction, ffd::test::uniform_layers(1)));
+  REQUIRE(stack.certify().verdict == ffd::kernel::Verdict::Valid);
+  return stack;
+}
+
+void require_valid_output(const ffd::solids::WarpResult& r) {
+  INFO(r.report.message);
+  REQUIRE(r.report.ok());
+  CHECK(r.report.closed);
+  CHECK(r.report.manifold);
+  CHECK(r.report.outward);
+  CHECK(r.report.self_intersections == 0);
+  const auto check = ffd::solids::check_mesh(r.mesh);  // independent re-check of what is returned
+  INFO(check.first_problem);
+  CHECK(check.ok());
+}
+
+}  // namespace
+
+TEST_CASE("mesh_warp: a rest lattice leaves the mesh as it is", "[solids][mesh_warp]") {
+  MeshSolid solid(ffd::solids::box_mesh({-1, -1, -1}, {1, 1, 1}, 2));
+  const auto stack = one_stage(ffd::kernel::BernsteinLattice(Frame(Vec3(-1.5, -1.5, -1.5), 3.0 * Mat3::Identity()), {3, 3, 3}));
+  const auto r = warp_mesh(solid, stack);
+  require_valid_output(r);
+  CHECK(r.report.triangles_out == r.report.triangles_in);
+  CHECK(r.report.max_chordal_error <= 1e-12);
+  CHECK(std::abs(r.report.volume_mesh - 8.0) <= 1e-12);
+}
+
+TEST_CASE("mesh_warp: large flat triangles bend to the tolerance and the output is a valid solid",
+          "[solids][mesh_warp]") {
+  MeshSolid solid(ffd::solids::box_mesh({-1, -1, -1}, {1, 1, 1}, 1));  // 12 triangles
+  const auto stack = bending_stack(11, 0.5);
+  WarpOptions o;
+  o.tolerance = 1e-3;
+  const auto r = warp_mesh(solid, stack, o);
+  require_valid_output(r);
+  CHECK(r.report.triangles_in == 12);
+  CHECK(r.report.triangles_out > 1000);
+  CHECK(r.report.max_chordal_error <= o.tolerance);
+  CHECK(r.report.tolerance == o.tolerance);
+  // The flat-faced mesh's volume is within (tolerance x area) of the exact deformed volume.
+  CHECK(std::abs(r.report.volume_mesh - r.report.volume_exact) <= o.tolerance * 30.0);
+}
+
+TEST_CASE("mesh_warp: the warped volume converges to the exact volume at second order in the edge length",
+          "[solids][mesh_warp]") {
+  MeshSolid solid(ffd::solids::box_mesh({-1, -1, -1}, {1, 1, 1}, 1));
+  const auto stack = bending_stack(23, 0.5);
+  std::vector<double> log_tol, log_err;
+  for (double tol : {4e-3, 1e-3, 2.5e-4, 6.25e-5}) {
+    WarpOptions o;
+    o.tolerance = tol;
+    o.check_self_intersections = tol > 1e-4;  // the finest mesh is large; its validity is covered above
+    const auto r = warp_mesh(solid, stack, o);
+    REQUIRE(r.report.ok());
+    const double err = std::abs(r.report.volume_mesh - r.report.volume_exact) / r.report.volume_exact;
+    INFO("tolerance " << tol << ": " << r.report.triangles_out << " triangles, relative volume error " << err);
+    CHECK(err > 0.0);
+    log_tol.push_back(std::log(tol));
+    log_err.push_back(std::log(err));
+  }
+  // Least-squares slope of log(error) against log(tolerance): the chordal error is O(h^2), so the tolerance is
+  // O(h^2) and a second-order method in h has slope 1 here (first order would be 1/2).
+  const double n = double(log_tol.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < log_tol.size(); ++i) {
+    sx += log_tol[i];
+    sy += log_err[i];
+    sxx += log_tol[i] * log_tol[i];
+    sxy += log_tol[i] * log_err[i];
+  }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  INFO("slope " << slope);
+  CHECK(slope > 0.8);
+  CHECK(slope < 1.25);
+}
+
+TEST_CASE("mesh_warp: a folded map and a solid crossing a global lattice are refused", "[solids][mesh_warp]") {
+  MeshSolid solid(ffd::solids::sphere_mesh({0, 0, 0}, 0.8, 2));
+  SECTION("fold") {
+    const Frame frame(Vec3(-1, -1, -1), 2.0 * Mat3::Identity());
+    const auto folded = ffd::test::folded_lattice(frame, {3, 3, 3}, 1, 1, 10.0);
+    const auto r = warp_mesh(solid, one_stage(folded.lattice));
+    CHECK(r.report.status == WarpStatus::InvalidMap);
+    CHECK(r.report.message.find("stage 0") != std::string::npos);
+    CHECK(r.mesh.triangles.empty());
+  }
+  SECTION("solid outside a global lattice") {
+    const Frame small(Vec3(-0.5, -0.5, -0.5), Mat3::Identity());
+    Mat3 A = Mat3::Identity();
+    A(0, 1) = 0.2;
+    const auto stack = one_stage(ffd::test::affine_lattice(small, {2, 2, 2}, A, Vec3(0.1, 0, 0)));
+    REQUIRE(stack.stage(0).is_global());
+    const auto r = warp_mesh(solid, stack);
+    CHECK(r.report.status == WarpStatus::SolidOutsideLattice);
+    CHECK(r.report.message.find("crosses the box") != std::string::npos);
+    CHECK(r.mesh.triangles.empty());
+  }
+}
+
+TEST_CASE("mesh_warp: float32 output is what the checks see", "[solids][mesh_warp]") {
+  MeshSolid solid(ffd::solids::torus_mesh({0.05, 0, 0}, 0.8, 0.3, 24, 12));
+  const auto stack = bending_stack(5, 0.4);
+  WarpOptions o;
+  o.float32_vertices = true;
+  const auto r = warp_mesh(solid, stack, o);
+  require_valid_output(r);
+  for (const Vec3& v : r.mesh.vertices)
+    for (int c = 0; c < 3; ++c) CHECK(static_cast<double>(static_cast<float>(v[c])) == v[c]);
+}
+
+TEST_CASE("mesh_warp: self-intersections of the piecewise-linear image are refined away", "[solids][mesh_warp]") {
+  // Two slabs 0.005 apart: the lower one's top is two triangles, the upper one's bottom is fine. A map that sags in
+  // the middle makes the coarse chord rise into the upper slab when the tolerance exceeds the gap.
+  const double gap = 0.005;
+  MeshSolid solid(ffd::solids::merge_meshes(ffd::solids::box_mesh({-1, -1, -0.5}, {1, 1, -gap / 2}, 1),
+                                            ffd::solids::box_mesh({-1, -1, gap / 2}, {1, 1, 0.5}, 8)));
+  ffd::kernel::BernsteinLattice lat(Frame(Vec3(-1.5, -1.5, -1.5), 3.0 * Mat3::Identity()), {3, 3, 3});
+  for (int i = 1; i <= 2; ++i)
+    for (int j = 1; j <= 2; ++j)
+      for (int k = 1; k <= 2; ++k) lat.set_control_point(i, j, k, lat.control_point(i, j, k) - Vec3(0, 0, 0.5));
+  WarpOptions o;
+  o.tolerance = 0.05;
+  const auto r = warp_mesh(solid, one_stage(lat), o);
+  require_valid_output(r);
+  CHECK(r.report.intersection_rounds > 0);
+  CHECK(r.report.max_chordal_error <= o.tolerance);
+}
