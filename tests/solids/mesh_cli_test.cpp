@@ -1,0 +1,233 @@
+// The mesh commands of the `ffd` program end to end (CLI.md): `lattice fit`, `mass`, `classify`, `warp` with
+// their outputs, JSON fields and exit codes, and the real-client proof: OpenSCAD imports our warped STL, subtracts
+// a cube and renders it without CGAL errors (skipped, with a message, when `openscad` is not installed).
+#include "ffd/io/mesh_file.hpp"
+#include "ffd/io/stack_json.hpp"
+#include "ffd/kernel/lattice.hpp"
+#include "ffd/solids/mesh_repair.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+using ffd::kernel::Vec3;
+
+namespace {
+
+const std::string kFfd = std::string(FFD_BINARY_DIR) + "/bin/ffd";
+const std::string kData = std::string(FFD_TEST_DATA_DIR) + "/mesh/";
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string dir() {
+  const fs::path d = fs::path(FFD_BINARY_DIR) / "test-tmp" / "mesh_cli";
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Run run(const std::string& args, const std::string& program = kFfd) {
+  const std::string o = dir() + "/stdout.txt", e = dir() + "/stderr.txt";
+  const std::string cmd = program + " " + args + " > '" + o + "' 2> '" + e + "' < /dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+// A fitted lattice around the FreeCAD part with its interior control points moved: a valid, visible bend.
+std::string bent_stack() {
+  const std::string fit = dir() + "/fit.json", bent = dir() + "/bent.json";
+  const Run r = run("lattice fit " + q(kData + "freecad_part_bin.stl") + " --degree 3 3 2 -o " + q(fit));
+  REQUIRE(r.code == 0);
+  ffd::kernel::DeformationStack s = ffd::io::read_stack(fit);
+  auto& st = dynamic_cast<ffd::kernel::BernsteinStage&>(s.stage(0));
+  ffd::kernel::BernsteinLattice lat = st.lattice();
+  for (int i = 1; i < 3; ++i)
+    for (int j = 1; j < 3; ++j) lat.set_control_point(i, j, 1, lat.control_point(i, j, 1) + Vec3(0, 0, i == 1 ? 3.0 : -2.0));
+  st.set_lattice(lat);
+  ffd::io::write_stack(s, bent);
+  return bent;
+}
+
+// A lattice folded on purpose (interior layer pushed far along S) around the same part.
+std::string folded_stack() {
+  const std::string fit = dir() + "/fit_fold.json", folded = dir() + "/folded.json";
+  REQUIRE(run("lattice fit " + q(kData + "freecad_part_bin.stl") + " --degree 3 3 3 -o " + q(fit)).code == 0);
+  ffd::kernel::DeformationStack s = ffd::io::read_stack(fit);
+  auto& st = dynamic_cast<ffd::kernel::BernsteinStage&>(s.stage(0));
+  ffd::kernel::BernsteinLattice lat = st.lattice();
+  const Vec3 S = lat.frame().axes().col(0);
+  for (int j = 1; j < 3; ++j)
+    for (int k = 1; k < 3; ++k) lat.set_control_point(1, j, k, lat.control_point(1, j, k) + 4.0 * S);
+  st.set_lattice(lat);
+  ffd::io::write_stack(s, folded);
+  return folded;
+}
+
+}  // namespace
+
+TEST_CASE("mesh_cli: lattice fit writes an undeformed stack whose box strictly encloses the solid", "[cli][mesh_cli]") {
+  const std::string out = dir() + "/fit_test.json";
+  const Run r = run("lattice fit " + q(kData + "bracket_bin.stl") + " --degree 2 3 4 --margin 0.05 -o " + q(out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const ffd::kernel::DeformationStack s = ffd::io::read_stack(out);
+  REQUIRE(s.size() == 1);
+  const auto piece = s.stage(0).polynomial_piece();
+  REQUIRE(piece);
+  CHECK(piece->degree == ffd::kernel::Degree{2, 3, 4});
+  const auto mesh = ffd::io::read_mesh(kData + "bracket_bin.stl").mesh;
+  for (const Vec3& v : mesh.vertices) {
+    const Vec3 stu = piece->box.to_local(v);
+    CHECK((stu.array() > 0.0).all());
+    CHECK((stu.array() < 1.0).all());
+    CHECK((s.map(v) - v).norm() <= 1e-12 * v.norm() + 1e-12);  // undeformed
+  }
+  // To stdout when no -o; a bad margin is a usage error.
+  const Run so = run("lattice fit " + q(kData + "bracket_bin.stl") + " --degree 1 1 1");
+  CHECK(so.code == 0);
+  CHECK(so.out.find("\"ffd-stack\"") != std::string::npos);
+  CHECK(run("lattice fit " + q(kData + "bracket_bin.stl") + " --degree 1 1 1 --margin -1").code == 2);
+}
+
+TEST_CASE("mesh_cli: mass --json has the fields of CLI.md and matches the library", "[cli][mesh_cli]") {
+  const Run r = run("mass " + q(kData + "shells.off") + " --density 2 --json");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"volume", "mass", "centroid", "inertia", "principal_moments", "principal_axes", "error_estimate", "method"})
+    CHECK(j.contains(k));
+  CHECK(std::abs(j["volume"].get<double>() - 7210.0) <= 1e-9);
+  CHECK(std::abs(j["mass"].get<double>() - 14420.0) <= 1e-9);
+  CHECK(j["inertia"].size() == 3);
+  CHECK(j["inertia"][0].size() == 3);
+  CHECK(j["principal_axes"].size() == 3);
+  CHECK(j["method"] == "divergence_theorem_exact_gauss");
+  CHECK(j["error_estimate"].get<double>() < 1e-12);
+  // Deformed: the bent stack changes the volume; text output works too.
+  const std::string bent = bent_stack();
+  const Run d = run("mass " + q(kData + "freecad_part_bin.stl") + " --stack " + q(bent) + " --json");
+  REQUIRE(d.code == 0);
+  CHECK(nlohmann::json::parse(d.out)["volume"].get<double>() > 0.0);
+  const Run t = run("mass " + q(kData + "freecad_part_bin.stl"));
+  CHECK(t.code == 0);
+  CHECK(t.out.find("volume") != std::string::npos);
+}
+
+TEST_CASE("mesh_cli: exit codes of mass, classify and warp", "[cli][mesh_cli]") {
+  const std::string folded = folded_stack();
+  SECTION("invalid input is 1, naming the file") {
+    const Run r = run("mass " + q(kData + "open_box.stl"));
+    CHECK(r.code == 1);
+    CHECK(r.err.find("open_box.stl") != std::string::npos);
+    CHECK(r.err.find("boundary edge") != std::string::npos);
+    CHECK(run("mass " + q(dir() + "/missing.stl")).code == 1);
+  }
+  SECTION("usage is 2") {
+    CHECK(run("mass " + q(kData + "shells.off") + " --density -3").code == 2);
+    CHECK(run("mass").code == 2);
+    CHECK(run("warp " + q(kData + "shells.off") + " " + q(dir() + "/x.txt") + " --stack " + q(folded)).code == 2);
+  }
+  SECTION("an invalid result is 3 and nothing is written") {
+    const std::string out = dir() + "/never.stl";
+    fs::remove(out);
+    const Run w = run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(out) + " --stack " + q(folded));
+    INFO(w.err);
+    CHECK(w.code == 3);
+    CHECK(w.err.find("not certified valid") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    CHECK(run("mass " + q(kData + "freecad_part_bin.stl") + " --stack " + q(folded)).code == 3);
+  }
+  SECTION("level sets go to the level-set warp") {
+    const Run v = run("warp in.vdb out.vdb --stack " + q(folded));
+    CHECK(v.code == 1);
+  }
+}
+
+TEST_CASE("mesh_cli: classify prints one word per point, through the stack too", "[cli][mesh_cli]") {
+  const std::string pts = dir() + "/points.txt";
+  std::ofstream(pts) << "# x y z\n1 1 1\n15 10 5\n-5 0 0\n29,19,9\n";
+  const Run r = run("classify " + q(kData + "freecad_part_bin.stl") + " " + q(pts));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out == "inside\noutside\noutside\ninside\n");
+  // On the surface within the band.
+  std::ofstream(pts) << "0 10 5\n";
+  CHECK(run("classify " + q(kData + "freecad_part_bin.stl") + " " + q(pts) + " --tolerance 1e-6").out == "boundary\n");
+  // Through an undeformed fitted stack the answers are the same.
+  std::ofstream(pts) << "1 1 1\n15 10 5\n";
+  const std::string fit = dir() + "/fit_c.json";
+  REQUIRE(run("lattice fit " + q(kData + "freecad_part_bin.stl") + " --degree 2 2 2 -o " + q(fit)).code == 0);
+  CHECK(run("classify " + q(kData + "freecad_part_bin.stl") + " " + q(pts) + " --stack " + q(fit)).out == "inside\noutside\n");
+  // A malformed points file is invalid input.
+  std::ofstream(pts) << "1 2\n";
+  CHECK(run("classify " + q(kData + "freecad_part_bin.stl") + " " + q(pts)).code == 1);
+}
+
+TEST_CASE("mesh_cli: warp writes a valid mesh and reports per CLI.md", "[cli][mesh_cli]") {
+  const std::string bent = bent_stack();
+  for (const char* ext : {".stl", ".off"}) {
+    const std::string out = dir() + "/warped" + ext;
+    const Run r = run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(out) + " --stack " + q(bent) + " --json");
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    for (const char* k : {"triangles_in", "triangles_out", "closed", "manifold", "self_intersections", "volume_exact",
+                          "volume_mesh", "max_chordal_error"})
+      CHECK(j.contains(k));
+    CHECK(j["closed"] == true);
+    CHECK(j["manifold"] == true);
+    CHECK(j["self_intersections"] == 0);
+    CHECK(j["triangles_out"].get<int>() > j["triangles_in"].get<int>());
+    const auto back = ffd::io::read_mesh(out);
+    CHECK(back.mesh.triangles.size() == j["triangles_out"].get<std::size_t>());
+    const double v = ffd::solids::signed_volume(back.mesh);
+    CHECK(std::abs(v - j["volume_mesh"].get<double>()) <= 1e-5 * v);
+  }
+}
+
+TEST_CASE("mesh_cli: OpenSCAD renders our warped STL minus a cube without CGAL errors", "[cli][mesh_cli][openscad]") {
+  if (std::system("command -v openscad > /dev/null 2>&1") != 0) {
+    WARN("openscad is not on PATH: skipping the real-client test (install it with apt-get install openscad)");
+    return;
+  }
+  const std::string bent = bent_stack();
+  const std::string warped = dir() + "/for_openscad.stl";
+  REQUIRE(run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(warped) + " --stack " + q(bent)).code == 0);
+  const std::string scad = dir() + "/subtract.scad", result = dir() + "/subtract_result.stl";
+  std::ofstream(scad) << "difference() {\n  import(\"" << warped << "\");\n  translate([20, 5, -5]) cube([20, 20, 20]);\n}\n";
+  fs::remove(result);
+  const Run r = run("-o " + q(result) + " " + q(scad), "openscad");
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK(fs::exists(result));
+  CHECK(fs::file_size(result) > 1000);
+  CHECK(r.err.find("ERROR") == std::string::npos);
+  CHECK(r.err.find("CGAL error") == std::string::npos);
+  CHECK(r.err.find("valid 2-manifold") == std::string::npos);
+  // The difference is a valid solid again, smaller than the warped part.
+  const auto diff = ffd::io::read_mesh(result);
+  const double v = ffd::solids::signed_volume(diff.mesh);
+  CHECK(v > 0.0);
+  CHECK(v < ffd::solids::signed_volume(ffd::io::read_mesh(warped).mesh));
+}
