@@ -8,3 +8,12 @@ add_library(ffd_solids_implicit STATIC
 target_include_directories(ffd_solids_implicit PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(ffd_solids_implicit PUBLIC ffd_solids_core)
 list(APPEND FFD_SOLIDS_PARTS ffd_solids_implicit)
+
+add_library(ffd_solids_vdb STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/src/vdb_solid.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/vdb_warp.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/vdb_convert.cpp
+)
+target_include_directories(ffd_solids_vdb PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
+target_link_libraries(ffd_solids_vdb PUBLIC ffd_solids_implicit ffd_solids_core PRIVATE OpenVDB::openvdb)
+list(APPEND FFD_SOLIDS_PARTS ffd_solids_vdb)

@@ -2,4 +2,6 @@
 ffd_add_test(ffd_test_volume
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/implicit_solid_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/implicit_json_test.cpp
-  LIBS ffd_solids_implicit ffd_io_implicit)
+          ${CMAKE_CURRENT_LIST_DIR}/vdb_level_set_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/vdb_file_test.cpp
+  LIBS ffd_solids_implicit ffd_solids_vdb ffd_solids_mesh ffd_io_implicit ffd_io_vdb OpenVDB::openvdb)
