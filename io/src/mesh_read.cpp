@@ -93,6 +93,8 @@ std::string MeshReadReport::summary() const {
 
 solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_out) {
   const std::string ext = lower_extension(path);
+  if (ext == ".3mf")
+    throw ParseError(path, "3MF is not supported by this build (CGAL's 3MF reader needs lib3mf); export STL, OFF, OBJ or PLY");
   if (!is_mesh_file_extension(ext))
     throw ParseError(path, "not a mesh file: the extension must be .stl, .off, .obj or .ply");
   struct stat st {};

@@ -146,7 +146,9 @@ std::vector<double> component_volumes(const Mesh& m, const Mesh::Property_map<Fa
   return vol;
 }
 
-Mesh to_cgal(const TriangleMesh& tm) {
+// `known_manifold`: the caller checked that the triangles form a consistently wound 2-manifold (skips CGAL's
+// own, set-based, check).
+Mesh to_cgal(const TriangleMesh& tm, bool known_manifold = false) {
   Mesh m;
   m.reserve(static_cast<Mesh::size_type>(tm.vertices.size()), static_cast<Mesh::size_type>(3 * tm.triangles.size() / 2),
             static_cast<Mesh::size_type>(tm.triangles.size()));
@@ -156,7 +158,7 @@ Mesh to_cgal(const TriangleMesh& tm) {
   std::vector<std::array<std::size_t, 3>> tris;
   tris.reserve(tm.triangles.size());
   for (const auto& t : tm.triangles) tris.push_back({t[0], t[1], t[2]});
-  if (!PMP::is_polygon_soup_a_polygon_mesh(tris)) {
+  if (!known_manifold && !PMP::is_polygon_soup_a_polygon_mesh(tris)) {
     // Not a valid face graph as is: let the orienter duplicate non-manifold vertices so CGAL can hold it.
     PMP::orient_polygon_soup(points, tris);
   }
@@ -375,7 +377,7 @@ MeshCheck check_mesh(const TriangleMesh& tm) {
       return c;
     }
   }
-  Mesh m = to_cgal(tm);
+  Mesh m = to_cgal(tm, c.manifold && inconsistent == 0);
   const Intersections inter = find_self_intersections(m);
   c.self_intersections = inter.count;
   {
