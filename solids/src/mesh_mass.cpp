@@ -785,28 +785,66 @@ void integrate_exact_triangle(const ExactContext& ctx, std::size_t t, Batch& bat
 struct AdaptiveContext {
   const TriangleMesh* mesh = nullptr;
   const kernel::DeformationStack* stack = nullptr;
-  const kernel::Stage* split_stage = nullptr;  // first stage, when polynomial: split along its box
-  std::optional<kernel::PolynomialPiece> piece;
+  std::optional<kernel::PolynomialPiece> piece;  // first stage, when polynomial: split along its box
   Vec3 r = Vec3::Zero();
-  const TriangleRule* rule = nullptr;
+  // The estimate compares a rule of degree p with one of degree p + 2 on the same triangle; triangles whose
+  // image crosses a later local stage's box (a kink of the map: C0/C1 there) are subdivided, with low-degree
+  // rules past the first levels (a kink gains nothing from high degree).
+  const TriangleRule* low = nullptr;
+  const TriangleRule* high = nullptr;
+  const TriangleRule* kink_low = nullptr;
+  const TriangleRule* kink_high = nullptr;
+  std::size_t first_kink_stage = 0;  // stages from here on may have a box boundary inside the solid's image
   int max_depth = 10;
   double tol_rel = 1e-10;
-  double scale[3] = {1, 1, 1};  // V, |M1|, |M2| scales for the level comparison
+  double scale[3] = {1, 1, 1};  // V, |M1|, |M2| scales for the comparisons
   double total_area = 1.0;
 };
 
-Sums rule_on(const AdaptiveContext& ctx, const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+// The rule on a triangle through the stages one by one (chain rule), noting in `straddle` whether the
+// intermediate images of the points fall on both sides of a later local stage's box boundary.
+Sums rule_on(const AdaptiveContext& ctx, const TriangleRule& rule, const Vec3& x0, const Vec3& x1, const Vec3& x2,
+             bool& straddle) {
   Sums s;
   const Vec3 e1 = x1 - x0, e2 = x2 - x0;
-  Vec3 y;
-  Mat3 J;
-  for (std::size_t q = 0; q < ctx.rule->weights.size(); ++q) {
-    const Vec3 x = x0 + ctx.rule->points[q][0] * e1 + ctx.rule->points[q][1] * e2;
-    ctx.stack->map_and_jacobian(x, y, J);
+  const std::size_t ns = ctx.stack->size();
+  unsigned in_mask = 0, out_mask = 0;  // per stage (first 32), seen inside / outside its box
+  Vec3 y, y2;
+  Mat3 J, Jk;
+  for (std::size_t q = 0; q < rule.weights.size(); ++q) {
+    y = x0 + rule.points[q][0] * e1 + rule.points[q][1] * e2;
+    J = Mat3::Identity();
+    for (std::size_t k = 0; k < ns; ++k) {
+      const kernel::Stage& st = ctx.stack->stage(k);
+      if (k >= ctx.first_kink_stage && k < 32 && !st.is_global()) {
+        const bool inside = kernel::in_unit_cube(st.region().to_local(y));
+        (inside ? in_mask : out_mask) |= 1u << k;
+      }
+      st.map_and_jacobian(y, y2, Jk);
+      J = Jk * J;
+      y = y2;
+    }
     const Vec3 c = (J * e1).cross(J * e2);
-    s.add_point(0.5 * ctx.rule->weights[q], y - ctx.r, c);
+    s.add_point(0.5 * rule.weights[q], y - ctx.r, c);
   }
-  s.points = ctx.rule->weights.size();
+  // The vertices and edge midpoints too: a box face that cuts the triangle separates its vertices, while it
+  // can slip between the quadrature points near a corner.
+  if (ns > ctx.first_kink_stage) {
+    const Vec3 extra[6] = {x0, x1, x2, x0 + 0.5 * e1, x0 + 0.5 * e2, x0 + 0.5 * (e1 + e2)};
+    for (const Vec3& p : extra) {
+      y = p;
+      for (std::size_t k = 0; k < ns; ++k) {
+        const kernel::Stage& st = ctx.stack->stage(k);
+        if (k >= ctx.first_kink_stage && k < 32 && !st.is_global()) {
+          const bool inside = kernel::in_unit_cube(st.region().to_local(y));
+          (inside ? in_mask : out_mask) |= 1u << k;
+        }
+        if (k + 1 < ns) y = st.map(y);
+      }
+    }
+  }
+  straddle = (in_mask & out_mask) != 0;
+  s.points = rule.weights.size();
   s.pieces = 1;
   return s;
 }
@@ -818,27 +856,33 @@ double level_difference(const AdaptiveContext& ctx, const Sums& a, const Sums& b
   return d;
 }
 
-// Q (the rule on the triangle) is given; returns the refined sums with the error estimate in adapt_error.
-Sums adapt(const AdaptiveContext& ctx, const Vec3& x0, const Vec3& x1, const Vec3& x2, const Sums& coarse,
-           double tol, int depth) {
+// Returns the finer rule's sums with the estimate |Q_p - Q_{p+2}| of the volume in adapt_error; subdivides
+// (1 -> 4, tolerance shared by area) while the rules disagree or the triangle straddles a kink.
+Sums adapt(const AdaptiveContext& ctx, const Vec3& x0, const Vec3& x1, const Vec3& x2, double tol, int depth,
+           bool kink_parent) {
+  const bool kink_rules = kink_parent && depth > 2;
+  bool straddle_a = false, straddle_b = false;
+  const Sums a = rule_on(ctx, kink_rules ? *ctx.kink_low : *ctx.low, x0, x1, x2, straddle_a);
+  Sums b = rule_on(ctx, kink_rules ? *ctx.kink_high : *ctx.high, x0, x1, x2, straddle_b);
+  const bool straddle = straddle_a || straddle_b;
+  const double diff = level_difference(ctx, a, b);
+  if ((!straddle && diff <= tol) || depth >= ctx.max_depth) {
+    // At a kink the two rules see the same jump, so their difference understates the error of a leaf that still
+    // straddles it (seen by a factor up to ~1.5 in tests): widen that estimate.
+    constexpr double kKinkSafety = 4.0;
+    b.adapt_error = std::abs(a.value(0) - b.value(0)) * (straddle ? kKinkSafety : 1.0);
+    b.points += a.points;
+    b.max_depth = depth;
+    return b;
+  }
   const Vec3 m01 = 0.5 * (x0 + x1), m12 = 0.5 * (x1 + x2), m20 = 0.5 * (x2 + x0);
   const Vec3 kids[4][3] = {{x0, m01, m20}, {m01, x1, m12}, {m20, m12, x2}, {m12, m20, m01}};
-  Sums q[4];
-  Sums fine;
-  for (int i = 0; i < 4; ++i) {
-    q[i] = rule_on(ctx, kids[i][0], kids[i][1], kids[i][2]);
-    fine.add(q[i]);
-  }
-  const double diff = level_difference(ctx, coarse, fine);
-  fine.points += coarse.points;
-  if (diff <= tol || depth >= ctx.max_depth) {
-    fine.adapt_error = std::abs(fine.value(0) - coarse.value(0));
-    fine.max_depth = depth;
-    return fine;
-  }
   Sums out;
-  out.points = coarse.points;
-  for (int i = 0; i < 4; ++i) out.add(adapt(ctx, kids[i][0], kids[i][1], kids[i][2], q[i], 0.25 * tol, depth + 1));
+  out.points = a.points + b.points;
+  for (int i = 0; i < 4; ++i) {
+    Sums k = adapt(ctx, kids[i][0], kids[i][1], kids[i][2], 0.25 * tol, depth + 1, straddle);
+    out.add(k);
+  }
   return out;
 }
 
@@ -985,7 +1029,13 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
   ctx.stack = &stack;
   ctx.piece = stack.stage(0).polynomial_piece();
   ctx.r = r;
-  ctx.rule = &triangle_rule(tuning.adaptive_rule_degree);
+  const int p = tuning.adaptive_rule_degree;
+  ctx.low = &triangle_rule(p);
+  ctx.high = &triangle_rule(std::min(p + 2, kMaxTriangleRuleDegree));
+  ctx.kink_low = &triangle_rule(3);
+  ctx.kink_high = &triangle_rule(5);
+  // The first stage's box is split along exactly (planes in the source space); later boxes are curved there.
+  ctx.first_kink_stage = ctx.piece ? 1 : 0;
   ctx.max_depth = tuning.max_adaptive_depth;
   ctx.tol_rel = options.relative_tolerance;
   double total_area = 0.0;
@@ -994,13 +1044,16 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
     total_area += 0.5 * (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
   }
   ctx.total_area = total_area > 0 ? total_area : 1.0;
-  // Level 0 (the rule on every piece) gives the scales the level differences are measured against.
+  // The finer rule on every piece gives the scales the comparisons are measured against.
   const Sums level0 = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrain), Sums{},
       [&](const tbb::blocked_range<std::size_t>& range, Sums acc) {
         std::vector<Poly> outside;
+        bool straddle = false;
         for (std::size_t t = range.begin(); t != range.end(); ++t)
-          for_each_adaptive_piece(ctx, t, outside, [&](const Vec3& a, const Vec3& b, const Vec3& c) { acc.add(rule_on(ctx, a, b, c)); });
+          for_each_adaptive_piece(ctx, t, outside, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+            acc.add(rule_on(ctx, *ctx.high, a, b, c, straddle));
+          });
         return acc;
       },
       [](Sums a, const Sums& b) {
@@ -1019,7 +1072,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
   ctx.scale[1] = vscale * R;
   ctx.scale[2] = vscale * R * R;
   const Sums total = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrain / 8), Sums{},
+      tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), 16), Sums{},
       [&](const tbb::blocked_range<std::size_t>& range, Sums acc) {
         if (progress.cancelled()) return acc;
         std::vector<Poly> outside;
@@ -1027,7 +1080,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
           for_each_adaptive_piece(ctx, t, outside, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
             const double area = 0.5 * (b - a).cross(c - a).norm();
             const double tol = ctx.tol_rel * area / ctx.total_area;
-            acc.add(adapt(ctx, a, b, c, rule_on(ctx, a, b, c), tol, 1));
+            acc.add(adapt(ctx, a, b, c, tol, 0, false));
           });
         }
         progress.advance(range.size());
@@ -1046,7 +1099,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
   report.exact = false;
   report.pieces = total.pieces;
   report.quadrature_points = total.points;
-  report.max_rule_degree = tuning.adaptive_rule_degree;
+  report.max_rule_degree = ctx.high->degree;
   report.max_depth = total.max_depth;
   report.moments_about_reference = to_moments(total);
   return report;

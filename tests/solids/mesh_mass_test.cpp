@@ -280,6 +280,52 @@ TEST_CASE("mesh_mass: stacks of several stages use adaptive subdivision with an 
   }
 }
 
+TEST_CASE("mesh_mass: a later local stage whose box cuts the solid (a kink) gets an honest estimate",
+          "[solids][mesh_mass]") {
+  // Stage 0 acts on x < 0, stage 1 on x > 0.2: the box faces of stage 1 lie where stage 0 is the identity, so
+  // the reference can split the solid box along planes and stay exact on every piece.
+  ffd::test::Rng rng(1234);
+  const Frame f0 = Frame::axis_aligned(Vec3(-1.6, -1.3, -1.2), Vec3(0.0, 1.3, 1.2));
+  const Frame f1 = Frame::axis_aligned(Vec3(0.2, -0.6, -0.5), Vec3(1.6, 0.7, 0.6));
+  const auto l0 = ffd::test::displaced_lattice(rng, f0, {3, 3, 3}, 0.3, ffd::test::uniform_layers(1));
+  const auto l1 = ffd::test::displaced_lattice(rng, f1, {2, 2, 2}, 0.3, ffd::test::uniform_layers(1));
+  DeformationStack stack;
+  stack.push_back(std::make_unique<BernsteinStage>(l0));
+  stack.push_back(std::make_unique<BernsteinStage>(l1));
+  const Vec3 lo(-1.0, -1.0, -0.9), hi(1.2, 0.9, 1.0);
+  const auto rep = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 2), stack, MassOptions{});
+  auto m0 = reference_map(l0), m1 = reference_map(l1);
+  std::vector<double> cuts[3];
+  for (int d = 0; d < 3; ++d) {
+    cuts[d] = {lo[d], hi[d]};
+    for (const Frame* f : {&f0, &f1})
+      for (double c : {f->origin()[d], f->origin()[d] + f->axes()(d, d)})
+        if (c > lo[d] && c < hi[d]) cuts[d].push_back(c);
+    std::sort(cuts[d].begin(), cuts[d].end());
+  }
+  Moments ref;
+  for (std::size_t i = 0; i + 1 < cuts[0].size(); ++i)
+    for (std::size_t j = 0; j + 1 < cuts[1].size(); ++j)
+      for (std::size_t k = 0; k + 1 < cuts[2].size(); ++k)
+        ref += box_moments(Vec3(cuts[0][i], cuts[1][j], cuts[2][k]), Vec3(cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]), 24,
+                           [&](const Vec3& x, Vec3& y, Mat3& J) {
+                             Vec3 y0;
+                             Mat3 J0, J1;
+                             m0(x, y0, J0);
+                             m1(y0, y, J1);
+                             J = J1 * J0;
+                           });
+  const double err = rel(rep.properties.volume, ref.m0);
+  INFO("relative volume error " << err << ", estimate " << rep.properties.error_estimate);
+  CHECK(rep.properties.method == "divergence_theorem_adaptive");
+  // Honest: the estimate is not smaller than the error it describes (with room for rounding).
+  CHECK(err <= rep.properties.error_estimate + 1e-13);
+  // A C0 kink across big triangles converges slowly (subdivision to the depth limit): a loose bound on the
+  // estimate itself, so a broken refinement (estimate of the unrefined rule, ~1e-4 here) still fails.
+  constexpr double kKinkAccuracy = 1e-5;
+  CHECK(rep.properties.error_estimate < kKinkAccuracy);
+}
+
 TEST_CASE("mesh_mass: density scales mass and inertia; bad options throw", "[solids][mesh_mass]") {
   const TriangleMesh box = ffd::solids::box_mesh({0, 0, 0}, {1, 2, 3});
   const auto a = mesh_mass_properties(box, DeformationStack{}, MassOptions{1.0}).properties;
