@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using ffd::kernel::Vec3;
@@ -28,8 +29,9 @@ struct Run {
   std::string out, err;
 };
 
+// One directory per process: CTest runs the test cases of this file as parallel processes.
 std::string dir() {
-  const fs::path d = fs::path(FFD_BINARY_DIR) / "test-tmp" / "mesh_cli";
+  const fs::path d = fs::path(FFD_BINARY_DIR) / "test-tmp" / "mesh_cli" / std::to_string(::getpid());
   fs::create_directories(d);
   return d.string();
 }
