@@ -36,8 +36,11 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-std::string plural(std::size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+std::string plural(std::size_t n, const std::string& word) {
+  if (n == 1) return "1 " + word;
+  if (word.size() >= 6 && word.compare(word.size() - 6, 6, "vertex") == 0)
+    return std::to_string(n) + " " + word.substr(0, word.size() - 2) + "ices";
+  return std::to_string(n) + " " + word + "s";
 }
 
 // A binary STL is 84 bytes of header and count plus 50 bytes per facet.
@@ -124,10 +127,17 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
   } else {
     ok = CGAL::IO::read_PLY(path, points, polygons, np);
   }
-  if (!ok) {
+  if (!ok || polygons.empty()) {
     if (!binary_stl) {
       if (const long line = find_non_finite_line(path)) throw ParseError(path, "non-finite coordinate", line);
     }
+    // CGAL's readers also stop on a face index out of range: say which.
+    for (std::size_t i = 0; i < polygons.size(); ++i)
+      for (std::size_t v : polygons[i])
+        if (v >= points.size())
+          throw ParseError(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(v) + " but the file has " +
+                                     plural(points.size(), "vertex"));
+    if (ok) throw ParseError(path, "empty mesh: the file holds no faces");
     if (points.empty() && polygons.empty())
       throw ParseError(path, "no mesh could be read (empty, truncated or not a " + format + " file)");
     throw ParseError(path, "malformed " + format + " file: the reader stopped after " + plural(points.size(), "vertex") +

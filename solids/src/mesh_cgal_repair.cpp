@@ -35,8 +35,11 @@ using Polygon = std::vector<std::size_t>;
 
 kernel::Vec3 to_vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
 
-std::string plural(std::size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+std::string plural(std::size_t n, const std::string& word) {
+  if (n == 1) return "1 " + word;
+  if (word.size() >= 6 && word.compare(word.size() - 6, 6, "vertex") == 0)
+    return std::to_string(n) + " " + word.substr(0, word.size() - 2) + "ices";
+  return std::to_string(n) + " " + word + "s";
 }
 
 // Records what orient_polygon_soup did: reversed polygons, non-manifold edges and vertices.

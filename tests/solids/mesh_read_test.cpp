@@ -196,12 +196,20 @@ TEST_CASE("mesh_read: malformed files are refused with the file and the problem"
     INFO(msg);
     CHECK(msg.find("nan.off:5: non-finite coordinate") != std::string::npos);
   }
+  SECTION("non-finite coordinate in ASCII STL, with its line") {
+    const std::string p =
+        write_text("nan.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 inf\n"
+                              "   vertex 0 1 0\n  endloop\n endfacet\nendsolid x\n");
+    const std::string msg = parse_error_of(p);
+    INFO(msg);
+    CHECK(msg.find("nan.stl:5: non-finite coordinate") != std::string::npos);
+  }
   SECTION("face index out of range") {
     const std::string p = write_text("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
     const std::string msg = parse_error_of(p);
     INFO(msg);
     CHECK(msg.find("index.obj") != std::string::npos);
-    CHECK((msg.find("face 0 refers to vertex 8") != std::string::npos || msg.find("malformed") != std::string::npos));
+    CHECK(msg.find("face 0 refers to vertex 8 but the file has 3 vertices") != std::string::npos);
   }
   SECTION("unknown extension") {
     const std::string p = write_text("mesh.xyz", "whatever");
