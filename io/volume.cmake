@@ -8,3 +8,7 @@ list(APPEND FFD_IO_PARTS ffd_io_implicit)
 add_library(ffd_io_vdb STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/vdb_file.cpp)
 target_link_libraries(ffd_io_vdb PUBLIC ffd_io_core ffd_solids_vdb PRIVATE OpenVDB::openvdb)
 list(APPEND FFD_IO_PARTS ffd_io_vdb)
+
+add_library(ffd_io_png STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/png.cpp)
+target_link_libraries(ffd_io_png PUBLIC ffd_io_core ffd_solids_vdb PRIVATE PNG::PNG)
+list(APPEND FFD_IO_PARTS ffd_io_png)

@@ -60,7 +60,7 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
   const Vec3 ext = (b.hi - b.lo) / h;
   constexpr double kMaxIndexExtent = 1 << 28;
   if (ext.maxCoeff() > kMaxIndexExtent)
-    throw kernel::InvalidArgument("level set: voxel size " + count_text(h) + " is too small for a solid " +
+    throw ResourceLimit("level set: voxel size " + count_text(h) + " is too small for a solid " +
                                   count_text((b.hi - b.lo).maxCoeff()) + " across");
 
   constexpr int kLeaf = 8;
@@ -93,7 +93,7 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
     if (blk.side == kLeaf) {
       leaves.push_back(blk.origin);
       if (double(leaves.size()) > limit_leaves)
-        throw kernel::InvalidArgument("level set: voxel size " + count_text(h) + " would need more than " +
+        throw ResourceLimit("level set: voxel size " + count_text(h) + " would need more than " +
                                       count_text(double(options.max_voxels)) + " narrow-band voxels; choose a larger voxel");
       continue;
     }
@@ -149,7 +149,7 @@ std::unique_ptr<VdbSolid> mesh_to_level_set_impl(const TriangleMesh& mesh, const
   for (const Vec3& v : mesh.vertices) b.extend(v);
   const double estimate = estimate_band_voxels(area, h, options.half_width_voxels);
   if (estimate > double(options.max_voxels) || (b.hi - b.lo).maxCoeff() / h > double(1 << 28))
-    throw kernel::InvalidArgument("level set: voxel size " + count_text(h) + " would make about " + count_text(estimate) +
+    throw ResourceLimit("level set: voxel size " + count_text(h) + " would make about " + count_text(estimate) +
                                   " narrow-band voxels (limit " + count_text(double(options.max_voxels)) +
                                   "); choose a larger voxel");
   std::vector<openvdb::Vec3s> points;

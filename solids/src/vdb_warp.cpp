@@ -167,7 +167,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
                                        openvdb::tools::IGNORE_TILES);
   result.candidate_voxels = static_cast<std::size_t>(mask.activeVoxelCount());
   if (result.candidate_voxels > options.max_voxels)
-    throw kernel::InvalidArgument("level-set warp would evaluate " + std::to_string(result.candidate_voxels) +
+    throw ResourceLimit("level-set warp would evaluate " + std::to_string(result.candidate_voxels) +
                                   " voxels (limit " + std::to_string(options.max_voxels) + ")");
 
   // ---- 2. values phi(F^-1(y)) / |J^-T grad phi| on the mask.

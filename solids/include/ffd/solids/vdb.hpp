@@ -20,6 +20,12 @@ namespace detail {
 struct VdbGridHolder;  // defined in vdb_grid.hpp
 }
 
+/// Thrown when a level-set operation would exceed its voxel budget (a voxel size too small for the solid).
+class ResourceLimit : public kernel::InvalidArgument {
+ public:
+  using kernel::InvalidArgument::InvalidArgument;
+};
+
 /// A level set as a Solid. Immutable; cheap to share.
 class VdbSolid final : public Solid {
  public:
@@ -99,7 +105,7 @@ struct VdbWarpResult {
 /// forward image of the source's active voxels (each voxel's image box from J at its leaf) dilated by what the
 /// band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
 /// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width.
-/// Throws kernel::InvalidArgument when the guard is exceeded, Cancelled when progress returns false.
+/// Throws ResourceLimit when the guard is exceeded, Cancelled when progress returns false.
 VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
                              const VdbWarpOptions& options = {});
 
@@ -115,11 +121,11 @@ struct LevelSetOptions {
 
 /// Level set of an implicit solid. Topology by octree descent over leaf-sized blocks (Lipschitz test, never a
 /// dense box), values by first-order distance, then levelSetRebuild. Throws kernel::InvalidArgument on a bad
-/// voxel size or when the guard is exceeded.
+/// voxel size, ResourceLimit when the guard is exceeded.
 std::unique_ptr<VdbSolid> implicit_to_level_set(const ImplicitFunction& f, const LevelSetOptions& options);
 
 /// Level set of a closed triangle mesh (openvdb::tools::meshToLevelSet; orientation is not used). Throws
-/// kernel::InvalidArgument on a bad voxel size, an empty mesh or when the guard is exceeded.
+/// kernel::InvalidArgument on a bad voxel size or an empty mesh, ResourceLimit when the guard is exceeded.
 std::unique_ptr<VdbSolid> mesh_to_level_set(const TriangleMesh& mesh, const LevelSetOptions& options);
 
 /// Estimated narrow-band voxel count of a surface of `area` (world units^2): 2 w area / h^2.

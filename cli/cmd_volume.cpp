@@ -1,0 +1,365 @@
+// The level-set commands of `ffd` (CLI.md): `convert IN OUT [--voxel H]` between meshes, level sets and
+// implicit solids, `demo [--out DIR]` (the telephone handset of Sederberg & Parry's Figures 14–16, end to end),
+// and warp_level_set_command() for `ffd warp IN.vdb OUT.vdb --stack STACK`.
+//
+// Exit codes: 0 success, 1 invalid input, 2 usage (also a --voxel so small the level set would not fit its
+// voxel budget), 3 the result would be invalid (an uncertified stack, a solid crossing a global box, a mesh that
+// is not a closed solid) — nothing is written then.
+#include "common.hpp"
+
+#include "ffd/io/errors.hpp"
+#include "ffd/io/implicit_json.hpp"
+#include "ffd/io/mesh_file.hpp"
+#include "ffd/io/png.hpp"
+#include "ffd/io/solid_file.hpp"
+#include "ffd/io/stack_json.hpp"
+#include "ffd/io/vdb_file.hpp"
+#include "ffd/kernel/lattice.hpp"
+#include "ffd/solids/implicit.hpp"
+#include "ffd/solids/implicit_handset.hpp"
+#include "ffd/solids/mesh_solid.hpp"
+#include "ffd/solids/mesh_warp.hpp"
+#include "ffd/solids/render.hpp"
+#include "ffd/solids/triangle_mesh.hpp"
+#include "ffd/solids/vdb.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace ffd::cli {
+
+using kernel::Box3;
+using kernel::Vec3;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+Json vec_json(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+Json finite_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json mass_json(const solids::MassProperties& p) {
+  Json j;
+  j["volume"] = p.volume;
+  j["mass"] = p.mass;
+  j["centroid"] = vec_json(p.centroid);
+  Json inertia = Json::array(), axes = Json::array();
+  for (int r = 0; r < 3; ++r) inertia.push_back(vec_json(p.inertia.row(r).transpose()));
+  for (int c = 0; c < 3; ++c) axes.push_back(vec_json(p.principal_axes.col(c)));
+  j["inertia"] = inertia;
+  j["principal_moments"] = vec_json(p.principal_moments);
+  j["principal_axes"] = axes;
+  j["error_estimate"] = p.error_estimate;
+  j["method"] = p.method;
+  return j;
+}
+
+Json certificate_json(const kernel::DeformationStack& stack, const kernel::StackReport& rep,
+                      const std::vector<solids::StageFit>& fits) {
+  Json out;
+  kernel::Verdict verdict = rep.verdict;
+  for (const auto& f : fits)
+    if (!f.fits) verdict = kernel::worse(verdict, kernel::Verdict::SolidOutsideLattice);
+  out["verdict"] = std::string(kernel::to_string(verdict));
+  Json stages = Json::array();
+  for (std::size_t i = 0; i < rep.stages.size(); ++i) {
+    const kernel::ValidityReport& r = rep.stages[i];
+    Json s;
+    s["index"] = i;
+    s["name"] = stack.stage(i).name();
+    s["verdict"] = std::string(kernel::to_string(r.verdict));
+    s["global"] = stack.stage(i).is_global();
+    s["min_det_lower_bound"] = finite_or_null(r.min_det_lower_bound);
+    s["min_det_found"] = finite_or_null(r.min_det_found);
+    s["rule"] = r.rule;
+    Json folds = Json::array();
+    for (const kernel::Fold& f : r.folds) folds.push_back({{"point", vec_json(f.point)}, {"det", f.det}});
+    s["folds"] = folds;
+    if (i < fits.size() && fits[i].global) s["solid_inside_box"] = fits[i].fits;
+    stages.push_back(s);
+  }
+  out["stages"] = stages;
+  return out;
+}
+
+/// ResourceLimit is a usage error here (the user chose the voxel); other failures keep their meaning.
+template <class Fn>
+auto with_voxel_guard(Fn&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const solids::ResourceLimit& e) {
+    throw Failure(kExitUsage, std::string(e.what()) + " (--voxel)");
+  }
+}
+
+double default_voxel(const Box3& b) {
+  constexpr double kCellsAcross = 200.0;  // a default resolution: 200 voxels along the longest side
+  return (b.hi - b.lo).maxCoeff() / kCellsAcross;
+}
+
+/// A closed, outward mesh of a level set, or exit 3 when OpenVDB's surface is not a valid solid.
+solids::TriangleMesh checked_mesh(const solids::VdbSolid& ls, const std::string& what) {
+  solids::TriangleMesh mesh = solids::level_set_to_mesh(ls);
+  const solids::MeshCheck c = solids::check_mesh(mesh);
+  if (!c.ok()) throw Failure(kExitInvalidResult, what + ": the extracted surface is not a valid solid (" + c.first_problem + "); nothing written");
+  return mesh;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// convert
+
+struct ConvertArgs {
+  std::string in, out, grid;
+  double voxel = 0.0;
+  double half_width = 3.0;
+};
+
+void run_convert(const ConvertArgs& a) {
+  const std::string ie = io::file_extension(a.in), oe = io::file_extension(a.out);
+  const bool in_mesh = io::is_mesh_file_extension(ie), out_mesh = io::is_mesh_file_extension(oe);
+  if (a.voxel != 0.0 && !(a.voxel > 0.0 && std::isfinite(a.voxel))) throw Failure(kExitUsage, "--voxel must be a positive number (model units)");
+  if (!(a.half_width >= 2.0 && a.half_width <= 64.0)) throw Failure(kExitUsage, "--half-width must be between 2 and 64 voxels");
+  if (!(in_mesh || ie == ".vdb" || ie == ".json")) throw Failure(kExitUsage, a.in + ": IN must be a mesh, a .vdb level set or an implicit .json");
+  if (!(out_mesh || oe == ".vdb")) throw Failure(kExitUsage, a.out + ": OUT must be a mesh (.stl .off .obj .ply) or a .vdb level set");
+  if ((in_mesh && out_mesh) || (ie == ".vdb" && oe == ".vdb"))
+    throw Failure(kExitUsage, "convert changes the representation: mesh <-> level set, or implicit -> either");
+  const auto t0 = std::chrono::steady_clock::now();
+  solids::LevelSetOptions lo;
+  lo.half_width_voxels = a.half_width;
+
+  std::unique_ptr<solids::VdbSolid> ls;
+  if (ie == ".vdb") {
+    ls = io::read_vdb(a.in, a.grid);
+  } else if (ie == ".json") {
+    const solids::ImplicitFunction f(io::read_implicit(a.in));
+    lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(f.bounds());
+    ls = with_voxel_guard([&] { return solids::implicit_to_level_set(f, lo); });
+  } else {
+    io::MeshReadResult m = io::read_mesh(a.in);
+    for (const std::string& w : m.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
+    Box3 b;
+    for (const Vec3& v : m.mesh.vertices) b.extend(v);
+    lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(b);
+    ls = with_voxel_guard([&] { return solids::mesh_to_level_set(m.mesh, lo); });
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (oe == ".vdb") {
+    io::write_vdb(a.out, *ls);
+    const solids::MassProperties mp = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions());
+    std::cout << a.out << ": level set, voxel " << format_double(ls->voxel_size()) << ", half width "
+              << format_double(ls->half_width_voxels()) << " voxels, " << ls->active_voxels() << " active voxels, volume "
+              << format_double(mp.volume) << " (+-" << format_double(mp.error_estimate * 100) << "%), "
+              << format_double(secs) << " s\n";
+    return;
+  }
+  const solids::TriangleMesh mesh = checked_mesh(*ls, a.in);
+  io::write_mesh(a.out, mesh);
+  std::cout << a.out << ": " << mesh.triangles.size() << " triangles, closed, manifold, outward; volume "
+            << format_double(solids::mesh_volume(mesh)) << "\n";
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// demo
+
+struct DemoArgs {
+  std::string out = "out/demo";
+  double voxel = 0.5;
+  int width = 1280;
+  int height = 720;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// Renders one picture of the series, framing `frame_box`, from the side and a little above, with the ground
+/// plane at the bottom of the box.
+void picture(const solids::VdbSolid& ls, const std::vector<solids::LineOverlay>& overlays, const Box3& frame_box,
+             const DemoArgs& a, const std::string& path) {
+  solids::RenderOptions ro;
+  ro.width = a.width;
+  ro.height = a.height;
+  ro.camera = solids::frame_camera(frame_box, Vec3(0.35, -1.0, 0.3), Vec3(0, 0, 1), 28.0, double(a.width) / a.height, 1.02);
+  ro.key_light = Vec3(-0.3, -0.8, 1.0);
+  ro.ground_z = frame_box.lo.z();
+  io::write_png(path, solids::render_level_set(ls, ro, overlays));
+}
+
+void run_demo(const DemoArgs& a) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  fs::create_directories(a.out);
+  const auto file = [&](const std::string& name) { return (fs::path(a.out) / name).string(); };
+  const solids::Handset hs = solids::telephone_handset();
+  const kernel::DeformationStack& stack = hs.stack;
+  const solids::ImplicitSolid bar(hs.bar);
+
+  // Certificate first: nothing is written for a stack that is not valid.
+  const kernel::StackReport rep = stack.certify();
+  const std::vector<solids::StageFit> fits = solids::check_solid_fits(bar, stack);
+  const Json cert = certificate_json(stack, rep, fits);
+  if (cert["verdict"] != "valid") throw Failure(kExitInvalidResult, "the handset stack is not certified valid: " + cert.dump());
+  io::write_implicit(hs.bar, file("bar.json"));
+  io::write_stack(stack, file("handset.json"));
+  write_text_output(file("certificate.json"), cert.dump(2) + "\n");
+  std::cout << "certificate: " << std::string(cert["verdict"]) << " (";
+  for (std::size_t i = 0; i < stack.size(); ++i)
+    std::cout << (i ? ", " : "") << stack.stage(i).name() << " " << rep.stages[i].rule << " det J >= "
+              << format_double(rep.stages[i].min_det_lower_bound);
+  std::cout << ")\n";
+
+  // Level sets: the bar, after the two local FFDs, and the final handset.
+  solids::LevelSetOptions lo;
+  lo.voxel_size = a.voxel;
+  const auto bar_ls = solids::implicit_to_level_set(bar.function(), lo);
+  kernel::DeformationStack locals;
+  locals.push_back(stack.stage(0).clone());
+  locals.push_back(stack.stage(1).clone());
+  const solids::VdbWarpResult local = solids::warp_level_set(*bar_ls, locals);
+  const solids::VdbWarpResult warped = solids::warp_level_set(*bar_ls, stack);
+  io::write_vdb(file("handset.vdb"), *warped.solid, "handset");
+
+  // Mesh of the final solid: the bar's level-set surface warped by the mesh path (adaptive refinement to a
+  // chordal tolerance, CGAL checks: closed, manifold, outward, no self-intersections). Its exact mass through the
+  // map is skipped: the implicit quadrature below is the reference, and the polyhedron is only an approximation.
+  const solids::MeshSolid bar_mesh(solids::level_set_to_mesh(*bar_ls));
+  solids::WarpOptions wo;
+  wo.tolerance = 0.05;  // mm
+  wo.float32_vertices = true;
+  wo.compute_exact_volume = false;
+  const solids::WarpResult mw = solids::warp_mesh(bar_mesh, stack, wo);
+  if (!mw.report.ok()) throw Failure(kExitInvalidResult, "handset mesh: " + mw.report.message);
+  io::write_mesh(file("handset.stl"), mw.mesh);
+
+  // Mass properties of the true deformed solid (implicit, adaptive quadrature), with cross-checks.
+  solids::MassOptions mo;
+  mo.relative_tolerance = 1e-6;
+  const solids::MassProperties mi = bar.mass_properties(stack, mo);
+  const solids::MassProperties mv = bar_ls->mass_properties(stack, solids::MassOptions());
+  const solids::MassProperties mg = warped.solid->mass_properties(kernel::DeformationStack(), solids::MassOptions());
+  Json mass = mass_json(mi);
+  mass["units"] = "mm";
+  mass["cross_checks"] = {
+      {"level_set_through_map", {{"volume", mv.volume}, {"error_estimate", mv.error_estimate}, {"method", mv.method}}},
+      {"warped_level_set", {{"volume", mg.volume}, {"error_estimate", mg.error_estimate}, {"method", mg.method}}},
+      {"warped_mesh", {{"volume", mw.report.volume_mesh}, {"triangles", mw.report.triangles_out},
+                       {"max_chordal_error", mw.report.max_chordal_error}}}};
+  write_text_output(file("mass.json"), mass.dump(2) + "\n");
+
+  // Pictures (Figures 14, 15, 16): every frame fits the global lattice so the three line up.
+  const kernel::BernsteinLattice& mouth = solids::stage_lattice(stack, 0);
+  const kernel::BernsteinLattice& ear = solids::stage_lattice(stack, 1);
+  const kernel::BernsteinLattice& bend = solids::stage_lattice(stack, 2);
+  const Vec3 red(0.75, 0.08, 0.06), green(0.05, 0.45, 0.12), blue(0.10, 0.22, 0.70);
+  auto rest = [](const kernel::BernsteinLattice& L) { return kernel::BernsteinLattice(L.frame(), L.degree()); };
+  Box3 frame_box = bend.frame().bounds();
+  for (const Vec3& p : bend.control_points()) frame_box.extend(p);
+  auto thin = [](solids::LineOverlay o) {
+    o.line_width_px = 1.1;
+    o.point_radius_px = 2.2;
+    return o;
+  };
+  picture(*bar_ls, {thin(solids::lattice_overlay(rest(mouth), red)), thin(solids::lattice_overlay(rest(ear), blue))},
+          frame_box, a, file("1_bar_with_lattices.png"));
+  picture(*local.solid, {thin(solids::lattice_overlay(mouth, red)), thin(solids::lattice_overlay(ear, blue))}, frame_box, a,
+          file("2_local_ffds.png"));
+  solids::LineOverlay global = solids::lattice_overlay(bend, green);
+  global.point_radius_px = 4.0;
+  picture(*warped.solid, {global}, frame_box, a, file("3_handset.png"));
+
+  std::cout << "handset: volume " << format_double(mi.volume) << " mm^3 (+-" << format_double(mi.error_estimate * 100)
+            << "%; level set " << format_double(mg.volume) << ", mesh " << format_double(mw.report.volume_mesh) << ")\n"
+            << "  centroid " << format_double(mi.centroid.x()) << " " << format_double(mi.centroid.y()) << " "
+            << format_double(mi.centroid.z()) << " mm, principal moments " << format_double(mi.principal_moments[0]) << " "
+            << format_double(mi.principal_moments[1]) << " " << format_double(mi.principal_moments[2]) << " mm^5\n"
+            << "  level set: " << warped.target_active_voxels << " voxels of " << format_double(a.voxel)
+            << " mm; mesh: " << mw.report.triangles_out << " triangles, closed, manifold, outward, "
+            << mw.report.self_intersections << " self-intersections\n";
+  std::cout << "wrote " << a.out << "/\n"
+            << "  bar.json                 the rounded bar (implicit solid)\n"
+            << "  handset.json             the deformation stack (mouthpiece, earphone: local C1; bend: global)\n"
+            << "  certificate.json         validity certificate of every stage\n"
+            << "  handset.vdb              the warped level set\n"
+            << "  handset.stl              the warped mesh\n"
+            << "  mass.json                volume, centroid, inertia, principal axes (+ cross-checks)\n"
+            << "  1_bar_with_lattices.png  Figure 14: the bar and the two local lattices\n"
+            << "  2_local_ffds.png         Figure 15: mouthpiece and earphone drawn by the local FFDs\n"
+            << "  3_handset.png            Figure 16: the handset bent by the global FFD\n"
+            << "in " << format_double(std::round(seconds_since(t0) * 10) / 10) << " s\n";
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// `ffd warp IN.vdb OUT.vdb --stack STACK [--json]`: for the warp command (cmd_mesh.cpp) to call.
+
+void warp_level_set_command(const std::string& in, const std::string& out, const std::string& stack_path, bool json) {
+  const kernel::DeformationStack stack = io::read_stack(stack_path);
+  const std::unique_ptr<solids::VdbSolid> src = io::read_vdb(in);
+  const kernel::StackReport rep = stack.certify();
+  if (rep.verdict != kernel::Verdict::Valid)
+    throw Failure(kExitInvalidResult, stack_path + ": the stack is not certified valid (" +
+                                          std::string(kernel::to_string(rep.verdict)) + "); nothing written");
+  for (const solids::StageFit& f : solids::check_solid_fits(*src, stack))
+    if (!f.fits)
+      throw Failure(kExitInvalidResult, in + ": the solid crosses the box of global stage " + std::to_string(f.stage) +
+                                            " (e.g. at " + format_double(f.witness.x()) + " " + format_double(f.witness.y()) +
+                                            " " + format_double(f.witness.z()) + "); nothing written");
+  const solids::VdbWarpResult r = solids::warp_level_set(*src, stack);
+  if (r.inverse_failures > 0)
+    std::cerr << "ffd: warning: the inverse map failed at " << r.inverse_failures << " voxels (taken as outside)\n";
+  io::write_vdb(out, *r.solid);
+  const solids::MassProperties through = src->mass_properties(stack, solids::MassOptions());
+  const solids::MassProperties result = r.solid->mass_properties(kernel::DeformationStack(), solids::MassOptions());
+  if (json) {
+    Json j;
+    j["voxel_size"] = src->voxel_size();
+    j["half_width_voxels"] = src->half_width_voxels();
+    j["voxels_in"] = r.source_active_voxels;
+    j["voxels_evaluated"] = r.candidate_voxels;
+    j["voxels_out"] = r.target_active_voxels;
+    j["inverse_failures"] = r.inverse_failures;
+    j["volume_exact"] = through.volume;  // the source solid integrated through the map
+    j["volume_exact_error"] = through.error_estimate;
+    j["volume_level_set"] = result.volume;
+    j["volume_level_set_error"] = result.error_estimate;
+    j["seconds"] = r.seconds;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << out << ": " << r.target_active_voxels << " active voxels (from " << r.source_active_voxels
+              << "), volume " << format_double(result.volume) << " (through the map " << format_double(through.volume)
+              << "), " << format_double(r.seconds) << " s\n";
+  }
+}
+
+namespace {
+
+const Registrar kVolumeCommands(60, [](CLI::App& app) {
+  {
+    auto args = std::make_shared<ConvertArgs>();
+    CLI::App* cmd = app.add_subcommand("convert", "Mesh <-> level set, implicit -> level set or mesh");
+    cmd->add_option("IN", args->in, "Input: mesh (.stl .off .obj .ply), level set (.vdb) or implicit (.json)")->required();
+    cmd->add_option("OUT", args->out, "Output: level set (.vdb) or mesh")->required();
+    cmd->add_option("--voxel", args->voxel, "Voxel size, model units (default: 1/200 of the longest side)");
+    cmd->add_option("--half-width", args->half_width, "Narrow-band half width, voxels (default 3)");
+    cmd->add_option("--grid", args->grid, "For .vdb input: the grid to read (default: the first float level set)");
+    cmd->callback([args] { run_convert(*args); });
+  }
+  {
+    auto args = std::make_shared<DemoArgs>();
+    CLI::App* cmd = app.add_subcommand("demo", "The telephone handset of Sederberg & Parry (Figures 14-16), end to end");
+    cmd->add_option("--out", args->out, "Output directory (default out/demo)");
+    cmd->add_option("--voxel", args->voxel, "Level-set voxel size, mm (default 0.5)")->check(CLI::PositiveNumber);
+    cmd->add_option("--width", args->width, "Picture width, pixels (default 1280)")->check(CLI::Range(64, 8192));
+    cmd->add_option("--height", args->height, "Picture height, pixels (default 720)")->check(CLI::Range(64, 8192));
+    cmd->callback([args] { run_demo(*args); });
+  }
+});
+
+}  // namespace
+}  // namespace ffd::cli
