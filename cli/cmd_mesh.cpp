@@ -12,11 +12,13 @@
 #include "ffd/io/points_file.hpp"
 #include "ffd/io/solid_file.hpp"
 #include "ffd/io/stack_json.hpp"
+#include "ffd/io/vdb_file.hpp"
 #include "ffd/kernel/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
 #include "ffd/solids/mesh_solid.hpp"
 #include "ffd/solids/mesh_warp.hpp"
 #include "ffd/solids/solid.hpp"
+#include "ffd/solids/vdb.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -252,13 +254,35 @@ struct WarpArgs {
   bool ascii = false;
 };
 
-// ==== Level-set warp dispatch (for the lead to connect) =================================================
-// `ffd warp IN.vdb OUT.vdb --stack STACK [--tolerance T] [--json]` lands here. Connect it to the OpenVDB
-// level-set warp (inverse resampling, DESIGN.md §4) and its report (voxel counts and volumes, CLI.md).
+// Level sets: `ffd warp IN.vdb OUT.vdb --stack STACK [--json]` — inverse resampling (DESIGN.md §4). The stack
+// must be certified valid for the solid (exit 3 otherwise, nothing written).
 void warp_level_set_file(const WarpArgs& a) {
-  throw Failure(kExitInvalidInput, a.in + ": warping level sets (.vdb) is not available in this build yet");
+  if (a.tolerance_given) std::cerr << "ffd: warning: --tolerance does not apply to level sets (the source's voxel size is kept)\n";
+  const kernel::DeformationStack stack = io::read_stack(a.stack);
+  const std::unique_ptr<solids::VdbSolid> source = io::read_vdb(a.in);
+  require_valid_for(*source, stack, a.stack);
+  solids::VdbWarpOptions o;
+  o.progress = terminal_progress("ffd warp");
+  const solids::VdbWarpResult r = solids::warp_level_set(*source, stack, o);
+  io::write_vdb(a.out, *r.solid);
+  if (!a.json) return;
+  solids::MassOptions mo;
+  // The true deformed volume from the source (∫ det J over the source solid) and the written grid's own volume.
+  const solids::MassProperties exact = source->mass_properties(stack, mo);
+  const solids::MassProperties written = r.solid->mass_properties(kernel::DeformationStack{}, mo);
+  nlohmann::ordered_json j;
+  j["voxel_size"] = source->voxel_size();
+  j["source_active_voxels"] = r.source_active_voxels;
+  j["candidate_voxels"] = r.candidate_voxels;
+  j["target_active_voxels"] = r.target_active_voxels;
+  j["inverse_failures"] = r.inverse_failures;
+  j["volume_exact"] = exact.volume;
+  j["volume_exact_error_estimate"] = exact.error_estimate;
+  j["volume_level_set"] = written.volume;
+  j["volume_level_set_error_estimate"] = written.error_estimate;
+  j["seconds"] = r.seconds;
+  std::cout << j.dump() << "\n";
 }
-// ========================================================================================================
 
 void run_warp(const WarpArgs& a) {
   const std::string in_ext = io::file_extension(a.in), out_ext = io::file_extension(a.out);
