@@ -422,3 +422,42 @@ TEST_CASE("ffd map/inverse: a malformed points file exits 1 naming file and line
   CHECK(contains(s.err, "<stdin>:2: coordinate 3 ('x') is not a number"));
   CHECK(run_ffd("map unit.json missing-points.txt").code == 1);
 }
+
+namespace {
+
+/// Relative volume accuracy of a warped level set at 25 voxels per radius: the voxel quadrature and the
+/// resampling together stay well inside 0.5% (measured about 0.15%).
+constexpr double kLevelSetVolumeTolerance = 5e-3;
+
+}  // namespace
+
+TEST_CASE("ffd warp: a level set under an affine stack has volume det A times the source's, and folds are refused",
+          "[cli][warp]") {
+  spit(file("sphere.json"), R"({"format": "ffd-implicit", "version": 1, "solid": {"type": "sphere", "radius": 1}})");
+  REQUIRE(run_ffd("convert sphere.json sphere.vdb --voxel 0.04").code == 0);
+
+  // Global affine stage x -> A x on a box enclosing the sphere; det A = 1.2 * 0.9 * 1.1.
+  const Frame box = Frame::axis_aligned(Vec3::Constant(-1.5), Vec3::Constant(1.5));
+  BernsteinLattice affine(box, {1, 1, 1});
+  const Vec3 scale(1.2, 0.9, 1.1);
+  for (int i = 0; i <= 1; ++i)
+    for (int j = 0; j <= 1; ++j)
+      for (int k = 0; k <= 1; ++k) affine.set_control_point(i, j, k, affine.rest_position(i, j, k).cwiseProduct(scale));
+  ffd::io::write_stack(one_stage(affine), file("affine.json"));
+  const Run w = run_ffd("warp sphere.vdb warped.vdb --stack affine.json --json");
+  REQUIRE(w.code == 0);
+  const json j = json::parse(w.out);
+  const double expected = 4.0 / 3.0 * M_PI * scale.prod();
+  CHECK(std::abs(j.at("volume_level_set").get<double>() - expected) <= kLevelSetVolumeTolerance * expected);
+  CHECK(std::abs(j.at("volume_exact").get<double>() - expected) <= kLevelSetVolumeTolerance * expected);
+  CHECK(j.at("inverse_failures").get<long>() == 0);
+  CHECK(fs::exists(file("warped.vdb")));
+
+  // A folding stage: exit 3 and nothing written.
+  BernsteinLattice fold(box, {2, 2, 2});
+  fold.set_control_point(1, 1, 1, fold.rest_position(2, 1, 1) + 3.0 * box.axes().col(0));
+  ffd::io::write_stack(one_stage(fold), file("fold.json"));
+  const Run f = run_ffd("warp sphere.vdb folded.vdb --stack fold.json");
+  CHECK(f.code == 3);
+  CHECK_FALSE(fs::exists(file("folded.vdb")));
+}
