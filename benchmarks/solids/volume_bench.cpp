@@ -118,12 +118,20 @@ void warp_vdb(benchmark::State& state, double cells_per_radius, Renormalization 
   VdbWarpOptions o;
   o.renormalization = ren;
   std::size_t out = 0, candidates = 0;
+  double topology = 0, values = 0, renormalize = 0;
   for (auto _ : state) {
     const VdbWarpResult r = warp_level_set(ls, volume_stack(), o);
     out = r.target_active_voxels;
     candidates = r.candidate_voxels;
+    topology += r.seconds_topology;
+    values += r.seconds_values;
+    renormalize += r.seconds_renormalize;
     benchmark::DoNotOptimize(r.solid.get());
   }
+  const double it = double(state.iterations());
+  state.counters["s_topology"] = topology / it;
+  state.counters["s_values"] = values / it;
+  state.counters["s_renormalize"] = renormalize / it;
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * out));
   state.counters["voxels_in"] = double(ls.active_voxels());
   state.counters["voxels_out"] = double(out);

@@ -10,6 +10,8 @@
 // (h^2 / 8) |kappa_1 + kappa_2| per unit area with the curvatures from the discrete Laplacian of phi.
 #include "ffd/solids/vdb_grid.hpp"
 
+#include "vdb_sampling.hpp"
+
 #include <openvdb/tools/Interpolation.h>
 
 #include <tbb/blocked_range.h>
@@ -32,48 +34,8 @@ using openvdb::FloatTree;
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// index = o + A x for the grid's linear transform (A = d index / d world), and its inverse.
-struct IndexMap {
-  Mat3 A, W;  // W = A^-1 = d world / d index
-  Vec3 o, w0;
-  explicit IndexMap(const openvdb::math::Transform& xf) {
-    const openvdb::Vec3d p0 = xf.worldToIndex(openvdb::Vec3d(0, 0, 0));
-    o = Vec3(p0.x(), p0.y(), p0.z());
-    for (int c = 0; c < 3; ++c) {
-      openvdb::Vec3d e(0, 0, 0);
-      e[c] = 1.0;
-      const openvdb::Vec3d p = xf.worldToIndex(e);
-      A.col(c) = Vec3(p.x(), p.y(), p.z()) - o;
-    }
-    W = A.inverse();
-    w0 = -W * o;
-  }
-  Vec3 to_index(const Vec3& x) const { return o + A * x; }
-  Vec3 to_world(const Vec3& p) const { return w0 + W * p; }
-};
-
-/// Trilinear interpolation of the 8 voxels around an index-space point; gradient in index space.
-template <class Accessor>
-double trilinear(Accessor& acc, const Vec3& p, Vec3* grad_index) {
-  const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-  const Coord c(static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz));
-  const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
-  double d[2][2][2];
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j)
-      for (int k = 0; k < 2; ++k) d[i][j][k] = acc.getValue(c.offsetBy(i, j, k));
-  const double c00 = d[0][0][0] + (d[0][0][1] - d[0][0][0]) * w, c01 = d[0][1][0] + (d[0][1][1] - d[0][1][0]) * w;
-  const double c10 = d[1][0][0] + (d[1][0][1] - d[1][0][0]) * w, c11 = d[1][1][0] + (d[1][1][1] - d[1][1][0]) * w;
-  const double c0 = c00 + (c01 - c00) * v, c1 = c10 + (c11 - c10) * v;
-  if (grad_index) {
-    (*grad_index)[0] = c1 - c0;
-    (*grad_index)[1] = (1 - u) * (c01 - c00) + u * (c11 - c10);
-    const double e00 = d[0][0][1] - d[0][0][0], e01 = d[0][1][1] - d[0][1][0];
-    const double e10 = d[1][0][1] - d[1][0][0], e11 = d[1][1][1] - d[1][1][0];
-    (*grad_index)[2] = (1 - u) * ((1 - v) * e00 + v * e01) + u * ((1 - v) * e10 + v * e11);
-  }
-  return c0 + (c1 - c0) * u;
-}
+using detail::IndexMap;
+using detail::trilinear;
 
 PointClass classify_value(double d, double tol) {
   if (d > tol) return PointClass::Outside;

@@ -1,19 +1,22 @@
 // Warping a level set through a deformation stack by inverse resampling (DESIGN.md §4).
 //
 // 1. Topology: every active source voxel is mapped forward (batched stack.map per leaf); its image is the box
-//    y ± |J_leaf| (h/2, h/2, h/2) with J at the leaf centre (|J| entrywise), plus one voxel for J's variation
-//    over the leaf; all target voxels meeting that box are marked. The union is dilated by
-//    ceil(w (1 - sigma_min)) + extra voxels: where the map compresses (sigma_min < 1) the image of the source's
-//    band is thinner than a full band. Nothing ever scans a dense box.
-// 2. Values: for each marked voxel y, x = F^-1(y) (batched stack.inverse per leaf), phi and grad phi of the
-//    source's trilinear interpolant at x, and the first-order distance phi / |J(x)^-T grad phi|
-//    (grad of phi∘F^-1 is J^-T grad phi). Voxels whose |value| reaches the band are switched off, then the
-//    signs of everything off the band are flood-filled.
+//    y ± |J_leaf| (h/2, h/2, h/2) with J at the leaf centre (|J| entrywise, widened a little for J's variation
+//    over the leaf); the target voxels whose centres lie in a box are marked, so the union has no holes however
+//    much the map stretches. Where it compresses (sigma_min < 1) the image of the source band is thinner than
+//    a full band, so the boxes of the voxels at the band's edges are widened by w (1 - sigma_min) + extra voxels.
+//    Nothing ever scans a dense box.
+// 2. Values: for each marked voxel y, x = F^-1(y) (batched stack.inverse per leaf) and psi(y) = phi(x) from
+//    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
+//    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
+//    target grid, and the signs of everything off the band are flood-filled.
 // 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (2w first-order Eikonal iterations, then
 //    trimming to the band; the default: it keeps the zero crossing where the resampling put it) or
 //    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
 //    surface is inscribed, which costs volume, and it is several times slower).
 #include "ffd/solids/vdb_grid.hpp"
+
+#include "vdb_sampling.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/LevelSetTracker.h>
@@ -41,48 +44,12 @@ using openvdb::FloatGrid;
 using openvdb::FloatTree;
 using openvdb::MaskTree;
 
-struct LinearIndexMap {
-  Mat3 A, W;
-  Vec3 o, w0;
-  explicit LinearIndexMap(const openvdb::math::Transform& xf) {
-    const openvdb::Vec3d p0 = xf.worldToIndex(openvdb::Vec3d(0, 0, 0));
-    o = Vec3(p0.x(), p0.y(), p0.z());
-    for (int c = 0; c < 3; ++c) {
-      openvdb::Vec3d e(0, 0, 0);
-      e[c] = 1.0;
-      const openvdb::Vec3d p = xf.worldToIndex(e);
-      A.col(c) = Vec3(p.x(), p.y(), p.z()) - o;
-    }
-    W = A.inverse();
-    w0 = -W * o;
-  }
-  Vec3 to_index(const Vec3& x) const { return o + A * x; }
-  Vec3 to_world(const Vec3& p) const { return w0 + W * p; }
-};
-
-template <class Accessor>
-double trilinear(Accessor& acc, const Vec3& p, Vec3& g) {
-  const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-  const Coord c(static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz));
-  const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
-  double d[2][2][2];
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j)
-      for (int k = 0; k < 2; ++k) d[i][j][k] = acc.getValue(c.offsetBy(i, j, k));
-  const double c00 = d[0][0][0] + (d[0][0][1] - d[0][0][0]) * w, c01 = d[0][1][0] + (d[0][1][1] - d[0][1][0]) * w;
-  const double c10 = d[1][0][0] + (d[1][0][1] - d[1][0][0]) * w, c11 = d[1][1][0] + (d[1][1][1] - d[1][1][0]) * w;
-  const double c0 = c00 + (c01 - c00) * v, c1 = c10 + (c11 - c10) * v;
-  g[0] = c1 - c0;
-  g[1] = (1 - u) * (c01 - c00) + u * (c11 - c10);
-  const double e00 = d[0][0][1] - d[0][0][0], e01 = d[0][1][1] - d[0][1][0];
-  const double e10 = d[1][0][1] - d[1][0][0], e11 = d[1][1][1] - d[1][1][0];
-  g[2] = (1 - u) * ((1 - v) * e00 + v * e01) + u * ((1 - v) * e10 + v * e11);
-  return c0 + (c1 - c0) * u;
-}
+using LinearIndexMap = detail::IndexMap;
 
 struct Stretch {
   double lo = std::numeric_limits<double>::infinity();
   double hi = 0.0;
+  double widen = 0.0;  // largest widening of the band-edge images, voxels
 };
 
 bool report(const ProgressFn& progress, double f) { return !progress || progress(f); }
@@ -105,12 +72,15 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   tbb::combinable<MaskTree> masks;
   tbb::combinable<Stretch> stretches;
   std::atomic<bool> cancelled{false};
+  // Source voxels within 1.5 voxels of the band's edge carry the band's boundary; their images are widened.
+  const float edge_value = static_cast<float>((w - 1.5) * source.voxel_size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sleaves.leafCount(), 4), [&](const auto& r) {
     if (cancelled) return;
     MaskTree& mask = masks.local();
     openvdb::tree::ValueAccessor<MaskTree> macc(mask);
     Stretch& st = stretches.local();
     std::vector<double> pts(3 * 512);
+    std::vector<unsigned char> edge(512);
     for (std::size_t l = r.begin(); l != r.end(); ++l) {
       const auto& leaf = sleaves.leaf(l);
       std::size_t n = 0;
@@ -118,6 +88,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
         const Coord c = it.getCoord();
         const Vec3 x = map.to_world(Vec3(c.x(), c.y(), c.z()));
         for (int a = 0; a < 3; ++a) pts[3 * n + a] = x[a];
+        edge[n] = std::abs(*it) >= edge_value;
         ++n;
       }
       if (n == 0) continue;
@@ -126,16 +97,23 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
       const Vec3 centre = map.to_world(Vec3(o.x() + 3.5, o.y() + 3.5, o.z() + 3.5));
       const Mat3 J = stack.jacobian(centre);
       const Eigen::JacobiSVD<Mat3> svd(J);
-      st.lo = std::min(st.lo, svd.singularValues().minCoeff());
+      const double smin = svd.singularValues().minCoeff();
+      st.lo = std::min(st.lo, smin);
       st.hi = std::max(st.hi, svd.singularValues().maxCoeff());
+      // Where the map compresses, the image of the source band is thinner than a full band: the images of
+      // the voxels at the band's edges are widened by the shortfall, w (1 - sigma_min), plus the extra margin.
+      const double widen = w * std::max(0.0, 1.0 - smin) + std::max(0, options.extra_dilation_voxels);
+      st.widen = std::max(st.widen, widen);
       // Half extent of the image of a voxel's cell in target index units (J at the leaf centre, widened for
       // J's variation over the leaf). The union of these boxes covers the image of the band, so marking the
       // target voxels whose centres they contain leaves no holes, however much the map stretches.
       const Mat3 JA = (map.A * J * map.W).cwiseAbs();
       constexpr double kLeafVariation = 0.1;  // voxels; first-order change of the image over a leaf's half size
-      const Vec3 e = JA * Vec3::Constant(0.5) + Vec3::Constant(kLeafVariation);
+      const Vec3 e_inner = JA * Vec3::Constant(0.5) + Vec3::Constant(kLeafVariation);
+      const Vec3 e_edge = e_inner + Vec3::Constant(widen);
       for (std::size_t q = 0; q < n; ++q) {
         const Vec3 p = map.to_index(Vec3(pts[3 * q], pts[3 * q + 1], pts[3 * q + 2]));
+        const Vec3& e = edge[q] ? e_edge : e_inner;
         const Vec3 lo = p - e, hi = p + e;
         const Coord clo(static_cast<int>(std::ceil(lo.x())), static_cast<int>(std::ceil(lo.y())),
                         static_cast<int>(std::ceil(lo.z())));
@@ -156,21 +134,21 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   stretches.combine_each([&](const Stretch& s) {
     stretch.lo = std::min(stretch.lo, s.lo);
     stretch.hi = std::max(stretch.hi, s.hi);
+    stretch.widen = std::max(stretch.widen, s.widen);
   });
   if (!std::isfinite(stretch.lo)) stretch.lo = stretch.hi = 1.0;
   result.min_stretch = stretch.lo;
   result.max_stretch = stretch.hi;
-  result.dilation_voxels =
-      static_cast<int>(std::ceil(w * std::max(0.0, 1.0 - stretch.lo))) + std::max(0, options.extra_dilation_voxels);
-  if (result.dilation_voxels > 0)
-    openvdb::tools::dilateActiveValues(mask, result.dilation_voxels, openvdb::tools::NN_FACE_EDGE_VERTEX,
-                                       openvdb::tools::IGNORE_TILES);
+  result.dilation_voxels = static_cast<int>(std::ceil(stretch.widen));
   result.candidate_voxels = static_cast<std::size_t>(mask.activeVoxelCount());
   if (result.candidate_voxels > options.max_voxels)
     throw ResourceLimit("level-set warp would evaluate " + std::to_string(result.candidate_voxels) +
                                   " voxels (limit " + std::to_string(options.max_voxels) + ")");
 
-  // ---- 2. values phi(F^-1(y)) / |J^-T grad phi| on the mask.
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  result.seconds_topology = elapsed();
+
+  // ---- 2. values: psi = phi(F^-1(y)) on the mask, then the first-order distance psi / |grad psi|.
   FloatGrid::Ptr target =
       FloatGrid::create(std::make_shared<FloatTree>(mask, background, openvdb::TopologyCopy()));
   target->setTransform(src.transform().copy());
@@ -198,17 +176,8 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
         float value = background;
         if (status[q] == kernel::InverseStatus::Converged || status[q] == kernel::InverseStatus::Identity) {
           const Vec3 x(pre[3 * q], pre[3 * q + 1], pre[3 * q + 2]);
-          Vec3 gi;
-          const double phi = trilinear(sacc, map.to_index(x), gi);
-          double d = phi;
-          if (std::abs(phi) < background) {
-            const Vec3 grad = map.A.transpose() * gi;
-            const Mat3 J = stack.empty() ? Mat3::Identity() : stack.jacobian(x);
-            const double gn = J.transpose().partialPivLu().solve(grad).norm();
-            constexpr double kFlat = 1e-3;  // |grad| of a distance field is ~1; below this the rescale is noise
-            if (gn > kFlat) d = phi / gn;
-          }
-          value = static_cast<float>(std::clamp(d, -double(background), double(background)));
+          const double phi = detail::trilinear(sacc, map.to_index(x), nullptr);
+          value = static_cast<float>(std::clamp(phi, -double(background), double(background)));
         } else if (status[q] == kernel::InverseStatus::Failed) {
           ++failures;
         }
@@ -224,8 +193,46 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   });
   if (cancelled) throw Cancelled();
   result.inverse_failures = failures;
+  {
+    // grad psi = J^-T grad phi; it is taken by central differences of psi on the target grid itself (O(h^2),
+    // and no Jacobian per voxel). Only voxels whose six neighbours are inside the band are rescaled; results go
+    // to an auxiliary buffer so every difference reads the unscaled values.
+    openvdb::tree::LeafManager<FloatTree> lm(target->tree(), 1);
+    lm.syncAllBuffers();
+    const FloatTree& tt = target->tree();
+    const Mat3 At = map.A.transpose() * 0.5;  // central difference: (psi(+1) - psi(-1)) / 2 per index unit
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
+      openvdb::tree::ValueAccessor<const FloatTree> acc(tt);
+      for (std::size_t l = r.begin(); l != r.end(); ++l) {
+        const auto& leaf = lm.leaf(l);
+        auto& out = lm.getBuffer(l, 1);
+        for (auto it = leaf.cbeginValueOn(); it; ++it) {
+          const float v = *it;
+          const Coord c = it.getCoord();
+          float n[6];
+          bool inside_band = true;
+          for (int a = 0; a < 3 && inside_band; ++a) {
+            Coord lo = c, hi = c;
+            lo[a] -= 1;
+            hi[a] += 1;
+            n[2 * a] = acc.getValue(lo);
+            n[2 * a + 1] = acc.getValue(hi);
+            inside_band = std::abs(n[2 * a]) < background && std::abs(n[2 * a + 1]) < background;
+          }
+          if (!inside_band) continue;
+          const double gn = (At * Vec3(n[1] - n[0], n[3] - n[2], n[5] - n[4])).norm();
+          constexpr double kFlat = 1e-3;  // |grad| of a distance field is ~1; below this the rescale is noise
+          if (gn > kFlat)
+            out.setValue(it.pos(), static_cast<float>(std::clamp(v / gn, -double(background), double(background))));
+        }
+      }
+    });
+    lm.swapLeafBuffer(1);
+  }
   openvdb::tools::pruneLevelSet(target->tree());
   openvdb::tools::signedFloodFill(target->tree());
+
+  result.seconds_values = elapsed() - result.seconds_topology;
 
   // ---- 3. renormalise.
   FloatGrid::Ptr out;
@@ -236,7 +243,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     openvdb::tools::LevelSetTracker<FloatGrid> tracker(*target);
     tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
     tracker.setTemporalScheme(openvdb::math::TVD_RK1);
-    tracker.setNormCount(static_cast<int>(std::ceil(2.0 * w)));
+    tracker.setNormCount(static_cast<int>(std::ceil(w)));
     tracker.normalize();
     tracker.prune();
     out = target;
@@ -246,7 +253,8 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   if (!report(options.progress, 1.0)) throw Cancelled();
   result.solid = make_vdb_solid(out);
   result.target_active_voxels = result.solid->active_voxels();
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.seconds = elapsed();
+  result.seconds_renormalize = result.seconds - result.seconds_topology - result.seconds_values;
   return result;
 }
 }  // namespace

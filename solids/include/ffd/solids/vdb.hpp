@@ -80,7 +80,7 @@ enum class Renormalization {
 
 struct VdbWarpOptions {
   Renormalization renormalization = Renormalization::Tracker;
-  /// Extra dilation of the forward-mapped topology beyond what the measured stretch requires, voxels.
+  /// Extra widening of the band edges' forward images beyond what the measured compression requires, voxels.
   int extra_dilation_voxels = 1;
   /// Resource guard on the candidate target voxels.
   std::size_t max_voxels = 400000000;
@@ -95,15 +95,18 @@ struct VdbWarpResult {
   std::size_t target_active_voxels = 0;
   /// Candidate voxels whose inverse failed (kernel status Failed); they are taken as outside.
   std::size_t inverse_failures = 0;
+  /// Largest widening of a band edge's image (compression shortfall + extra), voxels.
   int dilation_voxels = 0;
   /// Extreme singular values of J seen over the source band (leaf centres).
   double min_stretch = 1.0, max_stretch = 1.0;
   double seconds = 0.0;
+  /// The three phases: forward topology, resampled values (inverse map), renormalisation.
+  double seconds_topology = 0.0, seconds_values = 0.0, seconds_renormalize = 0.0;
 };
 
 /// Warps a level set through the stack by inverse resampling (DESIGN.md §4): the target topology is the
-/// forward image of the source's active voxels (each voxel's image box from J at its leaf) dilated by what the
-/// band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
+/// forward image of the source's active voxels (each voxel's image box from J at its leaf), widened at the band's
+/// edges by what the band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
 /// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width.
 /// Throws ResourceLimit when the guard is exceeded, Cancelled when progress returns false.
 VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
