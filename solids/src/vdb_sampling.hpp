@@ -53,9 +53,24 @@ inline double trilinear(Accessor& acc, const Vec3& p, Vec3* grad_index) {
       return acc.getValue(c);
     }
   } else {
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j)
-        for (int k = 0; k < 2; ++k) d[i][j][k] = acc.getValue(c.offsetBy(i, j, k));
+    // The corners straddle leaves: probe each distinct leaf once (usually two or four), tiles by value.
+    openvdb::Coord origin[8];
+    const LeafT* leaf[8];
+    float tile[8];
+    int distinct = 0;
+    for (int q = 0; q < 8; ++q) {
+      const openvdb::Coord cq = c.offsetBy(q >> 2, (q >> 1) & 1, q & 1);
+      const openvdb::Coord oq(cq.x() & ~kLast, cq.y() & ~kLast, cq.z() & ~kLast);
+      int f = 0;
+      while (f < distinct && origin[f] != oq) ++f;
+      if (f == distinct) {
+        origin[f] = oq;
+        leaf[f] = acc.probeConstLeaf(cq);
+        if (!leaf[f]) tile[f] = acc.getValue(cq);
+        ++distinct;
+      }
+      d[q >> 2][(q >> 1) & 1][q & 1] = leaf[f] ? leaf[f]->buffer().data()[LeafT::coordToOffset(cq)] : tile[f];
+    }
   }
   const double c00 = d[0][0][0] + (d[0][0][1] - d[0][0][0]) * w, c01 = d[0][1][0] + (d[0][1][1] - d[0][1][0]) * w;
   const double c10 = d[1][0][0] + (d[1][0][1] - d[1][0][0]) * w, c11 = d[1][1][0] + (d[1][1][1] - d[1][1][0]) * w;
