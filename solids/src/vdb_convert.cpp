@@ -3,14 +3,16 @@
 // implicit -> level set: the narrow band's leaves are found by an octree descent over leaf-aligned blocks in
 // index space: a block of side s voxels whose centre has |phi| > L r + (w + 1) h (r its half diagonal) lies
 // wholly outside the band and is dropped, so work scales with the surface, not the bounding box. Each voxel of
-// the kept leaves takes the first-order distance phi / |grad phi|; levelSetRebuild then makes the band an exact
-// distance field of half width w.
+// the kept leaves takes the first-order distance phi / |grad phi| (exact for the distance primitives away from
+// CSG creases); LevelSetTracker then normalises the band (or levelSetRebuild makes it the exact distance to the
+// polygonised zero set, several times slower).
 // mesh -> level set: meshToLevelSet (world-space points; orientation is ignored by OpenVDB).
 // level set -> mesh: volumeToMesh, whose quads and triangles are wound inward; we split quads along the
 // shorter diagonal and reverse every triangle so the result is outward.
 #include "ffd/solids/vdb_grid.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/LevelSetTracker.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -127,8 +129,19 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
   });
   openvdb::tools::pruneLevelSet(grid->tree());
   openvdb::tools::signedFloodFill(grid->tree());
-  const float wf = static_cast<float>(w);
-  FloatGrid::Ptr out = openvdb::tools::levelSetRebuild(*grid, 0.0f, wf, wf, xf.get());
+  FloatGrid::Ptr out;
+  if (options.renormalization == Renormalization::Rebuild) {
+    const float wf = static_cast<float>(w);
+    out = openvdb::tools::levelSetRebuild(*grid, 0.0f, wf, wf, xf.get());
+  } else {
+    openvdb::tools::LevelSetTracker<FloatGrid> tracker(*grid);
+    tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
+    tracker.setTemporalScheme(openvdb::math::TVD_RK1);
+    tracker.setNormCount(static_cast<int>(std::ceil(w)));
+    tracker.normalize();
+    tracker.prune();
+    out = grid;
+  }
   out->setGridClass(openvdb::GRID_LEVEL_SET);
   out->setName("implicit");
   return make_vdb_solid(out);

@@ -119,11 +119,13 @@ struct LevelSetOptions {
   double half_width_voxels = 3.0;
   /// Resource guard: refuse when the estimated number of narrow-band voxels exceeds this.
   std::size_t max_voxels = 200000000;
+  /// implicit_to_level_set only: how the first-order distances become a distance field.
+  Renormalization renormalization = Renormalization::Tracker;
   ProgressFn progress;
 };
 
 /// Level set of an implicit solid. Topology by octree descent over leaf-sized blocks (Lipschitz test, never a
-/// dense box), values by first-order distance, then levelSetRebuild. Throws kernel::InvalidArgument on a bad
+/// dense box), values by first-order distance, then options.renormalization. Throws kernel::InvalidArgument on a bad
 /// voxel size, ResourceLimit when the guard is exceeded.
 std::unique_ptr<VdbSolid> implicit_to_level_set(const ImplicitFunction& f, const LevelSetOptions& options);
 
