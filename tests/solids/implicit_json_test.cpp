@@ -149,7 +149,7 @@ TEST_CASE("implicit json: deeply nested CSG loads without recursion", "[solids][
   CHECK_THROWS_AS(ffd::io::implicit_to_json(s), ffd::kernel::InvalidArgument);
 }
 
-TEST_CASE("implicit json: load_implicit_solid reads a file; a missing file is an IoError", "[solids][implicit][io]") {
+TEST_CASE("implicit json: load_implicit_solid reads a file and a missing file is an IoError", "[solids][implicit][io]") {
   const std::string dir = std::string(FFD_BINARY_DIR) + "/test-volume-tmp";
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/sphere.json";

@@ -60,7 +60,7 @@ TEST_CASE("vdb file: write then read gives the same grid", "[solids][vdb][io]") 
   CHECK(ffd::io::load_vdb_solid(path, o)->kind() == "vdb");
 }
 
-TEST_CASE("vdb file: the first float level set is taken, or the one named; others are refused", "[solids][vdb][io]") {
+TEST_CASE("vdb file: the first float level set is taken or the one named and others are refused", "[solids][vdb][io]") {
   const std::string path = tmp_dir() + "/mixed.vdb";
   auto fog = sphere_grid("density", 1.0f);
   fog->setGridClass(openvdb::GRID_FOG_VOLUME);
