@@ -1,6 +1,6 @@
 // The level-set commands of `ffd` (CLI.md): `convert IN OUT [--voxel H]` between meshes, level sets and
-// implicit solids, `demo [--out DIR]` (the telephone handset of Sederberg & Parry's Figures 14–16, end to end),
-// and warp_level_set_command() for `ffd warp IN.vdb OUT.vdb --stack STACK`.
+// implicit solids, and `demo [--out DIR]` (the telephone handset of Sederberg & Parry's Figures 14–16, end to
+// end). (`ffd warp` of level sets lives with the other warp code in cmd_mesh.cpp.)
 //
 // Exit codes: 0 success, 1 invalid input, 2 usage (also a --voxel so small the level set would not fit its
 // voxel budget), 3 the result would be invalid (an uncertified stack, a solid crossing a global box, a mesh that
@@ -292,52 +292,6 @@ void run_demo(const DemoArgs& a) {
             << "  3_handset.png            Figure 16: the handset bent by the global FFD\n"
             << "in " << format_double(std::round(seconds_since(t0) * 10) / 10) << " s\n";
 }
-
-}  // namespace
-
-// ---------------------------------------------------------------------------------------------------------
-// `ffd warp IN.vdb OUT.vdb --stack STACK [--json]`: for the warp command (cmd_mesh.cpp) to call.
-
-void warp_level_set_command(const std::string& in, const std::string& out, const std::string& stack_path, bool json) {
-  const kernel::DeformationStack stack = io::read_stack(stack_path);
-  const std::unique_ptr<solids::VdbSolid> src = io::read_vdb(in);
-  const kernel::StackReport rep = stack.certify();
-  if (rep.verdict != kernel::Verdict::Valid)
-    throw Failure(kExitInvalidResult, stack_path + ": the stack is not certified valid (" +
-                                          std::string(kernel::to_string(rep.verdict)) + "); nothing written");
-  for (const solids::StageFit& f : solids::check_solid_fits(*src, stack))
-    if (!f.fits)
-      throw Failure(kExitInvalidResult, in + ": the solid crosses the box of global stage " + std::to_string(f.stage) +
-                                            " (e.g. at " + format_double(f.witness.x()) + " " + format_double(f.witness.y()) +
-                                            " " + format_double(f.witness.z()) + "); nothing written");
-  const solids::VdbWarpResult r = solids::warp_level_set(*src, stack);
-  if (r.inverse_failures > 0)
-    std::cerr << "ffd: warning: the inverse map failed at " << r.inverse_failures << " voxels (taken as outside)\n";
-  io::write_vdb(out, *r.solid);
-  const solids::MassProperties through = src->mass_properties(stack, solids::MassOptions());
-  const solids::MassProperties result = r.solid->mass_properties(kernel::DeformationStack(), solids::MassOptions());
-  if (json) {
-    Json j;
-    j["voxel_size"] = src->voxel_size();
-    j["half_width_voxels"] = src->half_width_voxels();
-    j["voxels_in"] = r.source_active_voxels;
-    j["voxels_evaluated"] = r.candidate_voxels;
-    j["voxels_out"] = r.target_active_voxels;
-    j["inverse_failures"] = r.inverse_failures;
-    j["volume_exact"] = through.volume;  // the source solid integrated through the map
-    j["volume_exact_error"] = through.error_estimate;
-    j["volume_level_set"] = result.volume;
-    j["volume_level_set_error"] = result.error_estimate;
-    j["seconds"] = r.seconds;
-    std::cout << j.dump() << "\n";
-  } else {
-    std::cout << out << ": " << r.target_active_voxels << " active voxels (from " << r.source_active_voxels
-              << "), volume " << format_double(result.volume) << " (through the map " << format_double(through.volume)
-              << "), " << format_double(r.seconds) << " s\n";
-  }
-}
-
-namespace {
 
 const Registrar kVolumeCommands(60, [](CLI::App& app) {
   {
