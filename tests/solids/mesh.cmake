@@ -7,7 +7,7 @@ ffd_add_test(ffd_test_mesh
     ${CMAKE_CURRENT_LIST_DIR}/mesh_classify_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_warp_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_cli_test.cpp
-  LIBS ffd_io_mesh ffd_io_stack ffd_io_solid nlohmann_json::nlohmann_json
+  LIBS ffd_io_mesh ffd_io_stack nlohmann_json::nlohmann_json
 )
 # The CLI tests run the built program.
 add_dependencies(ffd_test_mesh ffd)
