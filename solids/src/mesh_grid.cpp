@@ -14,6 +14,10 @@ namespace {
 using kernel::Box3;
 using kernel::Vec3;
 
+/// Cells are enlarged by this fraction of a cell (plus a tiny absolute margin) when marked as touching the surface,
+/// so rounding can only mark more cells; distance bounds to surface cells use the same enlargement.
+constexpr double kEnlarge = 1e-5;
+
 // Whether the triangle (a, b, c) overlaps the axis-aligned box centred at `center` with half-sizes `half`.
 bool triangle_box_overlap(const Vec3& center, const Vec3& half, const Vec3& a0, const Vec3& b0, const Vec3& c0) {
   const Vec3 v[3] = {a0 - center, b0 - center, c0 - center};
@@ -67,7 +71,7 @@ MeshGrid::MeshGrid(const TriangleMesh& mesh, const std::function<signed char(con
   const std::size_t total = std::size_t(n_[0]) * n_[1] * n_[2];
   label_.assign(total, 255);  // 255: free, not yet labelled
   // Enlarge each cell a little so rounding in the overlap test can only mark more cells, never fewer.
-  const Vec3 half = Vec3::Constant(0.5 * h * (1.0 + 1e-6) + 1e-12 * diag);
+  const Vec3 half = Vec3::Constant(0.5 * h * (1.0 + 2.0 * kEnlarge) + 1e-12 * diag);
   auto cell_of = [&](double x, int d) {
     return std::clamp(static_cast<int>(std::floor((x - lo_[d]) * inv_h_[d])), 0, n_[d] - 1);
   };
@@ -196,10 +200,32 @@ bool MeshGrid::lookup(const Vec3& p, double band, signed char& side, double& bou
     bound = 0.0;
     return false;
   }
+  side = lab == 1 ? -1 : 1;
+  if (band <= 0.0) return true;  // a free cell does not touch the surface: distance > 0
   bound = (ring_[id] - 1) * h_min_;  // ring >= 1 for a free cell
-  if (band <= 0.0 || bound > band) {
-    side = lab == 1 ? -1 : 1;
-    return true;
+  if (bound > band) return true;
+  if (ring_[id] == 1) {
+    // Next to the surface: the surface lies inside the adjacent surface cells, so the distance to their boxes is a
+    // bound (cells two rings away are at least one cell width away).
+    double best2 = h_min_ * h_min_;
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int a = ijk[0] + di, b = ijk[1] + dj, c = ijk[2] + dk;
+          if (a < 0 || b < 0 || c < 0 || a >= n_[0] || b >= n_[1] || c >= n_[2]) continue;
+          if (label_[index(a, b, c)] != 0) continue;
+          // Distance from p to the (enlarged) box of cell (a, b, c), in cells.
+          double d2 = 0.0;
+          const int cc[3] = {a, b, c};
+          for (int d = 0; d < 3; ++d) {
+            const double lo = cc[d] - kEnlarge, hi = cc[d] + 1 + kEnlarge;
+            const double over = g[d] < lo ? lo - g[d] : (g[d] > hi ? g[d] - hi : 0.0);
+            d2 += over * over;
+          }
+          best2 = std::min(best2, d2 * h_min_ * h_min_);
+        }
+    bound = std::sqrt(best2);
+    if (bound > band) return true;
   }
   return false;
 }

@@ -112,6 +112,43 @@ TEST_CASE("mesh_classify: undeformed classification matches brute-force ray pari
   }
 }
 
+TEST_CASE("mesh_classify: large batches (grid-accelerated) agree with brute force, band included",
+          "[solids][mesh_classify]") {
+  // Batches of 20000 points or more go through the O(1) grid first: check it against brute-force distances and
+  // ray parity, with many points close to the surface (the cells next to surface cells are the delicate part).
+  ffd::test::Rng rng(777);
+  const TriangleMesh mesh = ffd::solids::torus_mesh(Vec3(0.0, 0.1, 0.0), 1.0, 0.35, 40, 20);
+  MeshSolid solid(mesh);
+  const double tol = 0.01;
+  const std::size_t n = 24000;
+  std::vector<double> pts;
+  while (pts.size() < 3 * n) {
+    Vec3 p;
+    if (pts.size() % 2 == 0) {
+      p = Vec3(ffd::test::uniform(rng, -1.5, 1.5), ffd::test::uniform(rng, -1.4, 1.6), ffd::test::uniform(rng, -0.5, 0.5));
+    } else {
+      const auto& t = mesh.triangles[rng() % mesh.triangles.size()];
+      const Vec3 n3 = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized();
+      p = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0 + ffd::test::uniform(rng, -0.04, 0.04) * n3;
+    }
+    pts.insert(pts.end(), {p.x(), p.y(), p.z()});
+  }
+  std::vector<PointClass> got(n);
+  solid.classify(pts.data(), n, tol, got.data());
+  int wrong = 0, checked = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 p(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]);
+    const double d = distance_to_mesh(mesh, p);
+    if (std::abs(d - tol) < 1e-9 || d < 1e-9) continue;  // too close to call for either method
+    ++checked;
+    const PointClass expect =
+        d <= tol ? PointClass::Boundary : (inside_by_ray_parity(mesh, p) ? PointClass::Inside : PointClass::Outside);
+    wrong += got[i] != expect;
+  }
+  CHECK(checked > 23000);
+  CHECK(wrong == 0);
+}
+
 TEST_CASE("mesh_classify: the boundary band has the requested half-width", "[solids][mesh_classify]") {
   MeshSolid solid(ffd::solids::box_mesh({0, 0, 0}, {2, 1, 1}, 2));
   const double tol = 1e-3;
