@@ -5,6 +5,8 @@
 #include "ffd/io/errors.hpp"
 #include "ffd/kernel/types.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <exception>
 #include <iostream>
@@ -12,6 +14,11 @@
 
 int main(int argc, char** argv) {
   using namespace ffd::cli;
+  // Keep freed heap memory for reuse rather than returning it after each large free: the level-set and mesh
+  // pipelines free and reallocate buffers between phases, and first-touch page faults are costly on virtual
+  // machines (benchmarks/heap_policy.cpp sets the same policy for the benchmarks).
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 1 << 28);
   CLI::App app{"ffd — free-form deformation of solids with certified validity and exact mass properties"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");

@@ -4,13 +4,13 @@
 //    y ± |J_leaf| (h/2, h/2, h/2) with J at the leaf centre (|J| entrywise, widened a little for J's variation
 //    over the leaf); the target voxels whose centres lie in a box are marked, so the union has no holes however
 //    much the map stretches. Where it compresses (sigma_min < 1) the image of the source band is thinner than
-//    a full band, so the boxes of the voxels at the band's edges are widened by w (1 - sigma_min) + extra voxels.
-//    Nothing ever scans a dense box.
+//    a full band, and so is the output's band there (no value beyond the source band is known; reported as
+//    min_stretch). Nothing ever scans a dense box.
 // 2. Values: for each marked voxel y, x = F^-1(y) (batched stack.inverse per leaf) and psi(y) = phi(x) from
 //    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
 //    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
 //    target grid, and the signs of everything off the band are flood-filled.
-// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (2w first-order Eikonal iterations, then
+// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w first-order Eikonal iterations, then
 //    trimming to the band; the default: it keeps the zero crossing where the resampling put it) or
 //    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
 //    surface is inscribed, which costs volume, and it is several times slower).
@@ -100,9 +100,10 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
       const double smin = svd.singularValues().minCoeff();
       st.lo = std::min(st.lo, smin);
       st.hi = std::max(st.hi, svd.singularValues().maxCoeff());
-      // Where the map compresses, the image of the source band is thinner than a full band: the images of
-      // the voxels at the band's edges are widened by the shortfall, w (1 - sigma_min), plus the extra margin.
-      const double widen = w * std::max(0.0, 1.0 - smin) + std::max(0, options.extra_dilation_voxels);
+      // Widening the band edges' images beyond the cells' images gains nothing where the map compresses: a
+      // target voxel outside them maps outside the source band, where phi is the background, and is switched
+      // off. The optional extra margin is for callers that distrust the leaf-centre Jacobian.
+      const double widen = std::max(0, options.extra_dilation_voxels);
       st.widen = std::max(st.widen, widen);
       // Half extent of the image of a voxel's cell in target index units (J at the leaf centre, widened for
       // J's variation over the leaf). The union of these boxes covers the image of the band, so marking the
@@ -156,6 +157,12 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   target->setName(src.getName());
   openvdb::tree::LeafManager<FloatTree> tleaves(target->tree());
   std::atomic<std::size_t> failures{0};
+  kernel::InverseOptions inverse_options;
+  {
+    double diameter = 0.0;
+    for (std::size_t i = 0; i < stack.size(); ++i) diameter = std::max(diameter, stack.stage(i).diameter());
+    if (diameter > 0.0) inverse_options.tolerance_rel = std::max(1e-15, options.inverse_tolerance_voxels * source.voxel_size() / diameter);
+  }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tleaves.leafCount(), 2), [&](const auto& r) {
     if (cancelled) return;
     auto sacc = src.getConstAccessor();
@@ -171,7 +178,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
         for (int a = 0; a < 3; ++a) pts[3 * n + a] = y[a];
         offsets[n++] = it.pos();
       }
-      stack.inverse(pts.data(), pre.data(), status.data(), n);
+      stack.inverse(pts.data(), pre.data(), status.data(), n, inverse_options);
       for (std::size_t q = 0; q < n; ++q) {
         float value = background;
         if (status[q] == kernel::InverseStatus::Converged || status[q] == kernel::InverseStatus::Identity) {
@@ -196,34 +203,45 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   {
     // grad psi = J^-T grad phi; it is taken by central differences of psi on the target grid itself (O(h^2),
     // and no Jacobian per voxel). Only voxels whose six neighbours are inside the band are rescaled; results go
-    // to an auxiliary buffer so every difference reads the unscaled values.
+    // to an auxiliary buffer (initialised as a copy by the LeafManager) so every difference reads the unscaled
+    // values. Neighbours inside the leaf are read from its buffer directly, the others through an accessor.
     openvdb::tree::LeafManager<FloatTree> lm(target->tree(), 1);
-    lm.syncAllBuffers();
     const FloatTree& tt = target->tree();
     const Mat3 At = map.A.transpose() * 0.5;  // central difference: (psi(+1) - psi(-1)) / 2 per index unit
+    using Leaf = FloatTree::LeafNodeType;
+    constexpr int kDim = static_cast<int>(Leaf::DIM);
+    constexpr int kStride[3] = {kDim * kDim, kDim, 1};  // LeafNode offset = (x * DIM + y) * DIM + z
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tt);
       for (std::size_t l = r.begin(); l != r.end(); ++l) {
-        const auto& leaf = lm.leaf(l);
-        auto& out = lm.getBuffer(l, 1);
-        for (auto it = leaf.cbeginValueOn(); it; ++it) {
-          const float v = *it;
-          const Coord c = it.getCoord();
+        const Leaf& leaf = lm.leaf(l);
+        const float* data = leaf.buffer().data();
+        float* out = lm.getBuffer(l, 1).data();
+        for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
+          const openvdb::Index pos = it.pos();
+          const int ijk[3] = {int(pos >> (2 * Leaf::LOG2DIM)), int((pos >> Leaf::LOG2DIM) & (kDim - 1)),
+                              int(pos & (kDim - 1))};
           float n[6];
           bool inside_band = true;
           for (int a = 0; a < 3 && inside_band; ++a) {
-            Coord lo = c, hi = c;
-            lo[a] -= 1;
-            hi[a] += 1;
-            n[2 * a] = acc.getValue(lo);
-            n[2 * a + 1] = acc.getValue(hi);
+            for (int side = 0; side < 2; ++side) {
+              const int step = side == 0 ? -1 : 1;
+              const int q = ijk[a] + step;
+              if (q >= 0 && q < kDim) {
+                n[2 * a + side] = data[pos + step * kStride[a]];
+              } else {
+                Coord c = leaf.offsetToGlobalCoord(pos);
+                c[a] += step;
+                n[2 * a + side] = acc.getValue(c);
+              }
+            }
             inside_band = std::abs(n[2 * a]) < background && std::abs(n[2 * a + 1]) < background;
           }
           if (!inside_band) continue;
           const double gn = (At * Vec3(n[1] - n[0], n[3] - n[2], n[5] - n[4])).norm();
           constexpr double kFlat = 1e-3;  // |grad| of a distance field is ~1; below this the rescale is noise
           if (gn > kFlat)
-            out.setValue(it.pos(), static_cast<float>(std::clamp(v / gn, -double(background), double(background))));
+            out[pos] = static_cast<float>(std::clamp(data[pos] / gn, -double(background), double(background)));
         }
       }
     });
@@ -243,7 +261,8 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     openvdb::tools::LevelSetTracker<FloatGrid> tracker(*target);
     tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
     tracker.setTemporalScheme(openvdb::math::TVD_RK1);
-    tracker.setNormCount(static_cast<int>(std::ceil(w)));
+    tracker.setNormCount(options.normalize_iterations >= 0 ? options.normalize_iterations
+                                                         : static_cast<int>(std::ceil(w)));
     tracker.normalize();
     tracker.prune();
     out = target;

@@ -80,8 +80,13 @@ enum class Renormalization {
 
 struct VdbWarpOptions {
   Renormalization renormalization = Renormalization::Tracker;
-  /// Extra widening of the band edges' forward images beyond what the measured compression requires, voxels.
-  int extra_dilation_voxels = 1;
+  /// Extra widening of the band edges' forward images beyond the cells' images, voxels (0 suffices: target
+  /// voxels outside the images map outside the source band and would be switched off).
+  int extra_dilation_voxels = 0;
+  /// Accuracy of the inverse map at each target voxel, voxels (the trilinear source values are far coarser).
+  double inverse_tolerance_voxels = 1e-3;
+  /// Eikonal iterations of the tracker renormalisation; negative: the band's half width (OpenVDB's default).
+  int normalize_iterations = -1;
   /// Resource guard on the candidate target voxels.
   std::size_t max_voxels = 400000000;
   ProgressFn progress;
@@ -95,7 +100,7 @@ struct VdbWarpResult {
   std::size_t target_active_voxels = 0;
   /// Candidate voxels whose inverse failed (kernel status Failed); they are taken as outside.
   std::size_t inverse_failures = 0;
-  /// Largest widening of a band edge's image (compression shortfall + extra), voxels.
+  /// Widening of the band edges' images (options.extra_dilation_voxels), voxels.
   int dilation_voxels = 0;
   /// Extreme singular values of J seen over the source band (leaf centres).
   double min_stretch = 1.0, max_stretch = 1.0;
