@@ -332,6 +332,7 @@ void run_warp(const WarpArgs& a) {
     j["tolerance"] = rep.tolerance;
     j["volume_exact_error_estimate"] = number_json(rep.volume_exact_error);
     j["refinement_rounds"] = rep.rounds;
+    j["slivers_removed"] = rep.slivers_removed;
     j["intersection_rounds"] = rep.intersection_rounds;
     j["input"] = a.in;
     j["output"] = a.out;

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <unordered_map>
 
@@ -401,6 +402,36 @@ MeshCheck check_mesh(const TriangleMesh& tm) {
                       std::to_string(c.volume) + ")";
   }
   return c;
+}
+
+std::size_t count_slivers(const TriangleMesh& tm) {
+  const double cap_cos = std::cos(kSliverCapDegrees * M_PI / 180.0);
+  std::size_t n = 0;
+  for (const auto& t : tm.triangles) {
+    const kernel::Vec3 p[3] = {tm.vertices[t[0]], tm.vertices[t[1]], tm.vertices[t[2]]};
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    bool cap = false;
+    for (int k = 0; k < 3; ++k) {
+      const kernel::Vec3 a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      const double la = a.norm();
+      lo = std::min(lo, la);
+      hi = std::max(hi, la);
+      const double den = la * b.norm();
+      cap = cap || (den > 0.0 && a.dot(b) / den < cap_cos);
+    }
+    n += cap || !(hi <= kSliverNeedleRatio * lo);
+  }
+  return n;
+}
+
+std::size_t remove_slivers(TriangleMesh& tm, double max_collapse_length) {
+  Mesh m = to_cgal(tm);
+  const std::size_t before = m.number_of_faces();
+  PMP::experimental::remove_almost_degenerate_faces(m, std::cos(kSliverCapDegrees * M_PI / 180.0), kSliverNeedleRatio,
+                                                    max_collapse_length);
+  m.collect_garbage();
+  tm = export_mesh(m);
+  return before - std::min(before, static_cast<std::size_t>(m.number_of_faces()));
 }
 
 std::vector<std::uint32_t> self_intersecting_triangles(const TriangleMesh& tm) {

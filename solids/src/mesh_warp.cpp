@@ -262,6 +262,18 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
   auto progress = [&](double f) {
     if (options.progress && !options.progress(f)) throw Cancelled();
   };
+  // A zero-area input triangle (coincident or collinear vertices) stays degenerate under any map, and CGAL's
+  // self-intersection test reports it as intersecting itself: refining it only multiplies it. The mesh readers
+  // drop such faces; a mesh built in code must not have them.
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3& a = mesh.vertices[tri[0]];
+    if ((mesh.vertices[tri[1]] - a).cross(mesh.vertices[tri[2]] - a) == Vec3::Zero())
+      throw kernel::InvalidArgument("warp_mesh: triangle " + std::to_string(t) + " has zero area (vertices " +
+                                    std::to_string(tri[0]) + ", " + std::to_string(tri[1]) + ", " +
+                                    std::to_string(tri[2]) + " near " + format_point(a) +
+                                    "); remove degenerate faces first");
+  }
 
   // The map must be certified valid, and the solid must lie inside every global stage's box.
   const kernel::StackReport cert = stack.certify();
@@ -289,7 +301,21 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
   }
   progress(0.02);
 
-  Refiner ref(mesh, stack);
+  // Slivers of the input (CAD tessellators leave needles along fillets and T-junctions) would cross their
+  // neighbours once bent; they are collapsed or flipped on the source mesh first, moving no vertex farther than
+  // kSliverCollapseFraction of the bounding-box diagonal, far below any chordal tolerance. The exact volume
+  // below still comes from the original triangles.
+  TriangleMesh cleaned;
+  const TriangleMesh* source = &mesh;
+  if (count_slivers(mesh) > 0) {
+    constexpr double kSliverCollapseFraction = 1e-6;
+    Box3 b;
+    for (const Vec3& v : mesh.vertices) b.extend(v);
+    cleaned = mesh;
+    rep.slivers_removed = remove_slivers(cleaned, kSliverCollapseFraction * b.diagonal());
+    source = &cleaned;
+  }
+  Refiner ref(*source, stack);
   double tol = options.tolerance;
   if (!(tol > 0.0)) {
     Box3 b;

@@ -94,6 +94,19 @@ void check_mesh_combinatorics(const TriangleMesh& mesh, std::size_t& boundary_ed
 /// degenerate triangles count as intersecting.
 std::vector<std::uint32_t> self_intersecting_triangles(const TriangleMesh& mesh);
 
+/// Slivers: needles (longest / shortest edge above kSliverNeedleRatio) and caps (an angle above
+/// kSliverCapDegrees). Flat, they are harmless; under a curved map their piecewise-linear images cross their
+/// neighbours (two needles 1e-9 apart bend by far more than that), and refining them only makes more needles.
+inline constexpr double kSliverNeedleRatio = 1e3;
+inline constexpr double kSliverCapDegrees = 179.0;
+/// Number of triangles of `mesh` that are needles or caps in the sense above (no CGAL; a cheap pre-scan).
+std::size_t count_slivers(const TriangleMesh& mesh);
+/// Removes slivers with CGAL's PMP::experimental::remove_almost_degenerate_faces: collapses needle edges no
+/// longer than `max_collapse_length` (so no vertex moves farther than that) and flips cap edges. Returns how
+/// many triangles the mesh lost; the mesh stays closed and 2-manifold (CGAL collapses only edges that satisfy
+/// the link condition). Slivers that cannot be removed within the bound stay.
+std::size_t remove_slivers(TriangleMesh& mesh, double max_collapse_length);
+
 /// "(x, y, z)" with 6 significant digits, for messages.
 std::string format_point(const kernel::Vec3& p);
 

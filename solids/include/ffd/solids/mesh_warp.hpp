@@ -59,6 +59,8 @@ struct WarpReport {
   kernel::Verdict verdict = kernel::Verdict::Undecided;  ///< combined certificate verdict
   std::size_t triangles_in = 0;
   std::size_t triangles_out = 0;
+  /// Input triangles removed as slivers before the warp (needles collapsed, caps flipped; see remove_slivers).
+  std::size_t slivers_removed = 0;
   std::size_t vertices_out = 0;
   bool closed = false;
   bool manifold = false;
