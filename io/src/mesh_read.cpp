@@ -4,6 +4,7 @@
 #include "ffd/io/errors.hpp"
 #include "ffd/io/mesh_file.hpp"
 #include "ffd/io/solid_file.hpp"
+#include "mesh_syntax.hpp"
 #include "ffd/solids/mesh_solid.hpp"
 
 #include <Eigen/Geometry>
@@ -41,17 +42,6 @@ std::string plural(std::size_t n, const std::string& word) {
   if (word.size() >= 6 && word.compare(word.size() - 6, 6, "vertex") == 0)
     return std::to_string(n) + " " + word.substr(0, word.size() - 2) + "ices";
   return std::to_string(n) + " " + word + "s";
-}
-
-// A binary STL is 84 bytes of header and count plus 50 bytes per facet.
-bool looks_like_binary_stl(const std::string& path, long long size) {
-  if (size < 84) return false;
-  std::ifstream in(path, std::ios::binary);
-  char header[84];
-  if (!in.read(header, 84)) return false;
-  std::uint32_t count;
-  std::memcpy(&count, header + 80, 4);
-  return 84LL + 50LL * count == size;
 }
 
 // First line holding a token that reads as a non-finite number (nan, inf, infinity, with sign), 0 when none.
@@ -109,7 +99,8 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
   }
   if (st.st_size == 0) throw ParseError(path, "empty file");
   std::string format = ext.substr(1);
-  const bool binary_stl = ext == ".stl" && looks_like_binary_stl(path, st.st_size);
+  // Our own syntax pass first: precise messages, and counts bounded by the file size before CGAL allocates.
+  const bool binary_stl = detail::check_mesh_syntax(path, ext, static_cast<long long>(st.st_size)).binary_stl;
   if (ext == ".stl") format = binary_stl ? "stl_binary" : "stl_ascii";
   if (format_out) *format_out = format;
 

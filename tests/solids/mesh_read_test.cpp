@@ -209,7 +209,8 @@ TEST_CASE("mesh_read: malformed files are refused with the file and the problem"
     const std::string msg = parse_error_of(p);
     INFO(msg);
     CHECK(msg.find("index.obj") != std::string::npos);
-    CHECK(msg.find("face 0 refers to vertex 8 but the file has 3 vertices") != std::string::npos);
+    // The index as written in the file (OBJ counts from 1), on its line.
+    CHECK(msg.find("index.obj:4: face 0 refers to vertex 9 but the file has 3 vertices") != std::string::npos);
   }
   SECTION("unknown extension") {
     const std::string p = write_text("mesh.xyz", "whatever");
