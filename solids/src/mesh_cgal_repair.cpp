@@ -302,6 +302,12 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   // Zero-area triangles (collinear vertices): collapse them away; CGAL's self-intersection test would flag them.
   std::size_t degenerate = 0;
   for (auto f : mesh.faces()) degenerate += PMP::is_degenerate_triangle_face(f, mesh);
+  // A soup of zero-area faces only has nothing left to repair into (and CGAL's removal crashes on it).
+  if (degenerate == mesh.number_of_faces()) {
+    rep.dropped_degenerate_faces += degenerate;
+    return fail(MeshRepairStatus::Empty, "every face has zero area (" + plural(degenerate, "degenerate face") +
+                                             "): the mesh encloses no volume");
+  }
   if (degenerate) {
     const std::size_t before = mesh.number_of_faces();
     if (!PMP::remove_degenerate_faces(mesh))
@@ -309,6 +315,7 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
     mesh.collect_garbage();
     rep.dropped_degenerate_faces += before - mesh.number_of_faces();
   }
+  if (mesh.number_of_faces() == 0) return fail(MeshRepairStatus::Empty, "no faces left after removing zero-area ones");
 
   if (!CGAL::is_closed(mesh)) {
     std::size_t border = 0;
