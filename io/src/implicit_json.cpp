@@ -162,6 +162,12 @@ class Builder final : public nlohmann::json_sax<json> {
     return true;
   }
   bool open(json&& v) {
+    if (open_.size() >= kImplicitMaxReadDepth) {
+      message_ = "the JSON nests deeper than " + std::to_string(kImplicitMaxReadDepth) +
+                 " levels (the reader's limit, about " + std::to_string(kImplicitMaxReadDepth / 2) + " CSG operations deep)";
+      offset_ = read();
+      return false;
+    }
     open_.push_back({place(std::move(v))});
     return true;
   }
@@ -446,6 +452,8 @@ void put_placement(nlohmann::ordered_json& node, const RigidTransform& t) {
 }  // namespace
 
 solids::ImplicitShape parse_implicit(const std::string& text, const std::string& source) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw ParseError(source, "empty file (expected an ffd-implicit JSON object)", 1);
   Document doc;
   const char* latest = text.data();
   Builder b(doc, text, &latest);

@@ -196,6 +196,12 @@ class PositionedDomBuilder final : public nlohmann::json_sax<json> {
     return true;
   }
   bool open(json&& v) {
+    if (open_.size() >= static_cast<std::size_t>(kStackMaxNesting)) {
+      error_message_ = "the JSON nests deeper than " + std::to_string(kStackMaxNesting) +
+                       " levels (the reader's limit; an ffd-stack file needs 4)";
+      error_offset_ = last_read();
+      return false;
+    }
     std::string path;
     json* p = place(std::move(v), path);
     open_.push_back({p, std::move(path)});
@@ -278,6 +284,10 @@ class StackReader {
 
     const json& stages = require(root, "", "stages", " (an array of stages)");
     if (!stages.is_array()) fail("stages", "stages must be an array, not " + type_name(stages));
+    if (stages.size() > kStackMaxStages) {
+      fail("stages", "stages has " + std::to_string(stages.size()) + " entries, more than the reader's limit of " +
+                         std::to_string(kStackMaxStages));
+    }
     for (std::size_t i = 0; i < stages.size(); ++i) {
       const std::string path = child_path("stages", i);
       const json& stage = stages[i];
@@ -457,6 +467,8 @@ void append_vec3(std::string& out, const Vec3& v) {
 }  // namespace
 
 kernel::DeformationStack parse_stack(const std::string& text, const std::string& source_name) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw ParseError(source_name, "empty file (expected an ffd-stack JSON object)", 1);
   const Document doc = parse_document(text, source_name);
   return StackReader(text, source_name, doc).read();
 }

@@ -119,7 +119,7 @@ std::unique_ptr<solids::VdbSolid> read_vdb(const std::string& path, const std::s
       throw ParseError(path, e.what());
     }
   } catch (const openvdb::Exception& e) {
-    throw ParseError(path, std::string("cannot read the level set (") + e.what() + ")");
+    throw ParseError(path, std::string("cannot read the level set: the file is truncated or corrupt (") + e.what() + ")");
   }
 }
 

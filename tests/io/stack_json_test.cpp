@@ -576,7 +576,8 @@ TEST_CASE("stack_json: refuses unknown and duplicate fields", "[io][stack_json]"
 TEST_CASE("stack_json: refuses JSON syntax errors with line and column", "[io][stack_json]") {
   check_refusal("{\n  \"format\": \"ffd-stack\",\n  \"version\": 1,,\n  \"stages\": []\n}",
                 "invalid JSON at column 16", 3);
-  check_refusal("", "invalid JSON at column 1", 1);
+  check_refusal("", "empty file", 1);
+  check_refusal(" \n\t\n", "empty file", 1);
   check_refusal("{\"format\": \"ffd-stack\",\n\"version\": 1,\n\"stages\": [\n", "unexpected end of input", 4);
   check_refusal("{\"format\": \"ffd-stack\", \"version\": 1, \"stages\": []}\ntrailing", "invalid JSON", 2);
   check_refusal("{\"format\": 'ffd-stack'}", "invalid JSON at column 12", 1);

@@ -29,6 +29,11 @@ solids::ImplicitShape read_implicit(const std::string& path);
 /// Throws kernel::InvalidArgument when the expression is nested deeper than kMaxWriteDepth.
 std::string implicit_to_json(const solids::ImplicitShape& shape, const std::string& units = "mm");
 inline constexpr std::size_t kImplicitMaxWriteDepth = 2000;
+/// The deepest JSON nesting the reader accepts (each CSG level is two JSON levels, the node and its children
+/// array): far beyond what the writer emits (kImplicitMaxWriteDepth) and the 20000-level trees the iterative
+/// reader is tested on, while a hostile depth is refused during parsing, before the document is built (the
+/// reader's per-node bookkeeping grows with the depth).
+inline constexpr std::size_t kImplicitMaxReadDepth = 65536;
 
 /// Writes the file atomically. Throws IoError naming the path.
 void write_implicit(const solids::ImplicitShape& shape, const std::string& path, const std::string& units = "mm");

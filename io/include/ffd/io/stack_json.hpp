@@ -19,6 +19,13 @@ namespace ffd::io {
 inline constexpr const char* kStackFormatName = "ffd-stack";
 /// The only `version` this reader and writer know.
 inline constexpr int kStackFormatVersion = 1;
+/// The deepest JSON nesting a stack file may have: the format needs four levels (file, stages, stage, a
+/// control point); the margin leaves room for later stage types. Deeper input is refused while parsing, before
+/// the document is built (the reader keeps a path string per value, whose length grows with the depth).
+inline constexpr int kStackMaxNesting = 16;
+/// The most stages a stack file may hold. Every map, Jacobian and inverse evaluates all stages in turn and the
+/// certificate checks each one, so a longer stack is a runaway file rather than a model.
+inline constexpr std::size_t kStackMaxStages = 256;
 
 /// Reads a stack file. Throws IoError when the file cannot be read, ParseError (path, line, a message naming
 /// the field and index) when its content is malformed or not a valid stack.
