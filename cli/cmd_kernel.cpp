@@ -212,7 +212,17 @@ void run_check(const CheckArgs& a) {
   std::cout.flush();
   if (overall != kernel::Verdict::Valid) {
     // The report is the output; the exit code tells scripts that the deformation cannot be used as is.
-    throw Failure(kExitInvalidResult, a.stack + ": the stack is not certified valid (" + std::string(kernel::to_string(overall)) + ")");
+    // One line that says where: the first stage that is not valid, and its first fold or the solid's witness.
+    std::string where = std::string(kernel::to_string(overall));
+    for (std::size_t i = 0; i < verdicts.size(); ++i) {
+      if (verdicts[i] == kernel::Verdict::Valid) continue;
+      where += "; stage " + std::to_string(i) + ": " + std::string(kernel::to_string(verdicts[i]));
+      const kernel::ValidityReport& r = report.stages[i];
+      if (!r.folds.empty()) where += " at " + point_text(r.folds.front().point) + ", det J = " + format_double(r.folds.front().det);
+      else if (i < fits.size() && !fits[i].fits) where += ", the solid reaches " + point_text(fits[i].witness);
+      break;
+    }
+    throw Failure(kExitInvalidResult, a.stack + ": the stack is not certified valid (" + where + ")");
   }
 }
 

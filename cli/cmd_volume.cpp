@@ -2,8 +2,8 @@
 // implicit solids, and `demo [--out DIR]` (the telephone handset of Sederberg & Parry's Figures 14–16, end to
 // end). (`ffd warp` of level sets lives with the other warp code in cmd_mesh.cpp.)
 //
-// Exit codes: 0 success, 1 invalid input, 2 usage (also a --voxel so small the level set would not fit its
-// voxel budget), 3 the result would be invalid (an uncertified stack, a solid crossing a global box, a mesh that
+// Exit codes: 0 success, 1 invalid input (also a --voxel so small the level set would exceed --max-voxels),
+// 2 usage, 3 the result would be invalid (an uncertified stack, a solid crossing a global box, a mesh that
 // is not a closed solid) — nothing is written then.
 #include "common.hpp"
 
@@ -87,13 +87,19 @@ Json certificate_json(const kernel::DeformationStack& stack, const kernel::Stack
   return out;
 }
 
-/// ResourceLimit is a usage error here (the user chose the voxel); other failures keep their meaning.
+/// ResourceLimit: the solid cannot be converted at that voxel size within the voxel budget. Invalid input (exit
+/// 1) naming the input file, the budget and the flag that raises it.
 template <class Fn>
-auto with_voxel_guard(Fn&& fn) -> decltype(fn()) {
+auto with_voxel_guard(const std::string& in, std::size_t max_voxels, Fn&& fn) -> decltype(fn()) {
   try {
     return fn();
   } catch (const solids::ResourceLimit& e) {
-    throw Failure(kExitUsage, std::string(e.what()) + " (--voxel)");
+    std::string what = e.what();
+    const std::string advice = "; choose a larger voxel";
+    if (what.size() > advice.size() && what.compare(what.size() - advice.size(), advice.size(), advice) == 0)
+      what.resize(what.size() - advice.size());
+    throw Failure(kExitInvalidInput, in + ": " + what + "; choose a larger --voxel or raise --max-voxels (now " +
+                                         std::to_string(max_voxels) + ")");
   }
 }
 
@@ -117,6 +123,7 @@ struct ConvertArgs {
   std::string in, out, grid;
   double voxel = 0.0;
   double half_width = 3.0;
+  std::size_t max_voxels = solids::LevelSetOptions().max_voxels;
 };
 
 void run_convert(const ConvertArgs& a) {
@@ -131,6 +138,8 @@ void run_convert(const ConvertArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   solids::LevelSetOptions lo;
   lo.half_width_voxels = a.half_width;
+  if (a.max_voxels == 0) throw Failure(kExitUsage, "--max-voxels must be a positive integer");
+  lo.max_voxels = a.max_voxels;
 
   std::unique_ptr<solids::VdbSolid> ls;
   if (ie == ".vdb") {
@@ -138,14 +147,14 @@ void run_convert(const ConvertArgs& a) {
   } else if (ie == ".json") {
     const solids::ImplicitFunction f(io::read_implicit(a.in));
     lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(f.bounds());
-    ls = with_voxel_guard([&] { return solids::implicit_to_level_set(f, lo); });
+    ls = with_voxel_guard(a.in, lo.max_voxels, [&] { return solids::implicit_to_level_set(f, lo); });
   } else {
     io::MeshReadResult m = io::read_mesh(a.in);
     for (const std::string& w : m.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
     Box3 b;
     for (const Vec3& v : m.mesh.vertices) b.extend(v);
     lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(b);
-    ls = with_voxel_guard([&] { return solids::mesh_to_level_set(m.mesh, lo); });
+    ls = with_voxel_guard(a.in, lo.max_voxels, [&] { return solids::mesh_to_level_set(m.mesh, lo); });
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (oe == ".vdb") {
@@ -302,6 +311,9 @@ const Registrar kVolumeCommands(60, [](CLI::App& app) {
     cmd->add_option("--voxel", args->voxel, "Voxel size, model units (default: 1/200 of the longest side)");
     cmd->add_option("--half-width", args->half_width, "Narrow-band half width, voxels (default 3)");
     cmd->add_option("--grid", args->grid, "For .vdb input: the grid to read (default: the first float level set)");
+    cmd->add_option("--max-voxels", args->max_voxels,
+                    "Refuse a level set of more narrow-band voxels than this (default " +
+                        std::to_string(solids::LevelSetOptions().max_voxels) + ")");
     cmd->callback([args] { run_convert(*args); });
   }
   {

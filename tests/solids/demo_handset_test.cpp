@@ -189,8 +189,8 @@ TEST_CASE("convert: implicit -> level set -> mesh -> level set, with the exit co
   REQUIRE(run_ffd("convert " + dir + "/ball.stl " + dir + "/back.vdb --voxel 0.5", log) == 0);
   CHECK(ffd::io::read_vdb(dir + "/back.vdb")->voxel_size() == Approx(0.5));
 
-  // A voxel too small for the budget is a usage error, and nothing is written.
-  CHECK(run_ffd("convert " + dir + "/ball.json " + dir + "/tiny.vdb --voxel 0.0001", log) == 2);
+  // A voxel too small for the budget is refused as invalid input (the budget is --max-voxels), and nothing is written.
+  CHECK(run_ffd("convert " + dir + "/ball.json " + dir + "/tiny.vdb --voxel 0.0001", log) == 1);
   CHECK_THAT(slurp(log), Catch::Contains("--voxel"));
   CHECK_FALSE(std::filesystem::exists(dir + "/tiny.vdb"));
   CHECK(run_ffd("convert " + dir + "/ball.json " + dir + "/ball.txt", log) == 2);
