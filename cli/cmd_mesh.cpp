@@ -252,6 +252,7 @@ struct WarpArgs {
   bool tolerance_given = false;
   bool json = false;
   bool ascii = false;
+  std::size_t max_voxels = solids::VdbWarpOptions().max_voxels;
 };
 
 // Level sets: `ffd warp IN.vdb OUT.vdb --stack STACK [--json]` — inverse resampling (DESIGN.md §4). The stack
@@ -263,7 +264,14 @@ void warp_level_set_file(const WarpArgs& a) {
   require_valid_for(*source, stack, a.stack);
   solids::VdbWarpOptions o;
   o.progress = terminal_progress("ffd warp");
-  const solids::VdbWarpResult r = solids::warp_level_set(*source, stack, o);
+  if (a.max_voxels == 0) throw Failure(kExitUsage, "--max-voxels must be a positive integer");
+  o.max_voxels = a.max_voxels;
+  solids::VdbWarpResult r;
+  try {
+    r = solids::warp_level_set(*source, stack, o);
+  } catch (const solids::ResourceLimit& e) {
+    throw Failure(kExitInvalidInput, a.in + ": " + e.what() + "; raise --max-voxels (now " + std::to_string(a.max_voxels) + ")");
+  }
   io::write_vdb(a.out, *r.solid);
   if (!a.json) return;
   solids::MassOptions mo;
@@ -402,6 +410,9 @@ void add_commands(CLI::App& app) {
                                        "diagonal)");
     cmd->add_flag("--json", args->json, "Print the report as one JSON object");
     cmd->add_flag("--ascii", args->ascii, "Write ASCII STL instead of binary (STL output only)");
+    cmd->add_option("--max-voxels", args->max_voxels,
+                    "Level sets: refuse a warp that would evaluate more target voxels than this (default " +
+                        std::to_string(solids::VdbWarpOptions().max_voxels) + ")");
     cmd->callback([args, tol] {
       args->tolerance_given = tol->count() > 0;
       run_warp(*args);

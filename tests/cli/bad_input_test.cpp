@@ -83,7 +83,7 @@ void generate(const std::string& kind, const fs::path& p) {
     g->setName("velocity");
     g->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.0f, 0.0f, 0.0f));
     write_grids(p, {g});
-  } else if (kind == "truncated_level_set") {
+  } else if (kind == "truncated_level_set" || kind == "level_set") {
     // A narrow band around a sphere written by hand (a level set's values and class), then cut in half.
     auto g = openvdb::FloatGrid::create(0.3f);
     g->setName("level_set");
@@ -98,6 +98,7 @@ void generate(const std::string& kind, const fs::path& p) {
         }
     openvdb::tools::signedFloodFill(g->tree());
     write_grids(p, {g});
+    if (kind == "level_set") return;
     const std::string full = slurp(p);
     spit(p, full.substr(0, full.size() / 2));
   } else if (kind == "deep_csg") {
@@ -210,6 +211,27 @@ TEST_CASE("bad_input: the corpus has at least 50 committed files and every one i
     CHECK(fs::file_size(e.path()) < 200000);
   }
   CHECK(committed >= 50);
+}
+
+TEST_CASE("bad_input: the valid fixtures the cases refer to are accepted", "[cli][bad_input]") {
+  // Otherwise a refusal could come from a broken fixture rather than from the bad file.
+  const Corpus& k = corpus();
+  const fs::path good = k.in / "good", out = k.scratch / "good-out";
+  fs::create_directories(out);
+  const std::vector<std::string> commands = {
+      "mass " + q(good / "cube.off"),
+      "check " + q(good / "stack.json") + " --solid " + q(good / "cube.off"),
+      "map " + q(good / "stack.json") + " " + q(good / "points.txt"),
+      "classify " + q(good / "cube.off") + " " + q(good / "points.txt"),
+      "warp " + q(good / "cube.off") + " " + q(out / "cube.stl") + " --stack " + q(good / "stack.json"),
+      "convert " + q(good / "cube.off") + " " + q(out / "cube.vdb") + " --voxel 0.05",
+  };
+  for (const std::string& args : commands) {
+    INFO("ffd " << args);
+    CHECK(std::system((kFfd + " " + args + " > /dev/null 2>&1 < /dev/null").c_str()) == 0);
+  }
+  CHECK(fs::exists(out / "cube.stl"));
+  CHECK(fs::exists(out / "cube.vdb"));
 }
 
 TEST_CASE("bad_input: malformed STL files are refused with the triangle or line named", "[cli][bad_input]") {

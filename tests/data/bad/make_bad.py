@@ -515,6 +515,8 @@ def guard_cases():
                   "expect": ["narrow-band voxels", "limit 2e+08", "raise --max-voxels (now 200000000)"], "category": "voxelguard"})
     CASES.append({"file": "good/cube.off", "command": "convert {file} {out}.vdb --voxel 0.01 --max-voxels 1000", "exit": 1,
                   "expect": ["limit 1e+03", "raise --max-voxels (now 1000)"], "category": "voxelguard"})
+    case("vdb_level_set_sphere.vdb", None, "warp {file} {out}.vdb --stack {good_stack} --max-voxels 10",
+         ["level-set warp would evaluate", "raise --max-voxels (now 10)"], category="voxelguard", generated="level_set")
 
 
 def main():
