@@ -519,6 +519,23 @@ def guard_cases():
          ["level-set warp would evaluate", "raise --max-voxels (now 10)"], category="voxelguard", generated="level_set")
 
 
+def command_cases():
+    """The same refusals through the other commands that read a solid, a stack or points."""
+    extra = [
+        ("obj_missing_vertex.obj", "classify {file} {good_points}", [":15: ", "face 5 refers to vertex 9"], "obj"),
+        ("off_nan.off", "lattice fit {file} --degree 2 2 2 -o {out}.json", [":8: ", "non-finite coordinate 'nan' (vertex 5)"], "off"),
+        ("stl_bin_truncated_mid.stl", "check {good_stack} --solid {file}", ["triangle 5 is incomplete"], "stl"),
+        ("stack_degree_13.json", "inverse {file} {good_points}", ["stages[0].degree[0] is 13"], "stack"),
+        ("stack_unknown_type.json", "mass {good_mesh} --stack {file}", ["stages[0].type \"twist\""], "stack"),
+        ("stack_wrong_count.json", "classify {good_mesh} {good_points} --stack {file}", ["has 7 entries, expected 8"], "stack"),
+        ("implicit_negative_radius.json", "lattice fit {file} --degree 1 1 1", ["solid (sphere)", "radius"], "implicit"),
+        ("ply_nan.ply", "warp {file} {out}.ply --stack {good_stack}", [":16: ", "vertex 6", "non-finite value 'nan'"], "ply"),
+    ]
+    for name, command, expect, category in extra:
+        assert any(c["file"] == name for c in CASES), name
+        CASES.append({"file": name, "command": command, "exit": 1, "expect": expect, "category": category})
+
+
 def main():
     for name in os.listdir(HERE):
         if name not in ("make_bad.py", "good", "README.md"):
@@ -529,6 +546,7 @@ def main():
     implicit_cases()
     vdb_cases()
     guard_cases()
+    command_cases()
     files = {c["file"] for c in CASES}
     with open(os.path.join(HERE, "manifest.json"), "w") as f:
         json.dump({"cases": CASES}, f, indent=1)
