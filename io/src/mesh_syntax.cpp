@@ -520,6 +520,8 @@ void check_ply(const std::string& path, long long size) {
   Tokens t;
   while (!ended && r.next_tokens(t)) {
     const std::string_view key = t[0];
+    // The format line comes straight after the magic line (and CGAL's reader relies on it).
+    if (format.empty() && key != "format") fail("expected the 'format' line right after 'ply', found " + quote(key));
     if (key == "comment" || key == "obj_info") continue;
     if (key == "format") {
       if (t.size() != 3) fail("expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");

@@ -220,6 +220,10 @@ TEST_CASE("bad_input: the valid fixtures the cases refer to are accepted", "[cli
   fs::create_directories(out);
   const std::vector<std::string> commands = {
       "mass " + q(good / "cube.off"),
+      "mass " + q(good / "cube_crlf.stl"),
+      "mass " + q(good / "cube_colours.off"),
+      "mass " + q(good / "cube.ply"),
+      "mass " + q(good / "cube_bin.ply"),
       "check " + q(good / "stack.json") + " --solid " + q(good / "cube.off"),
       "map " + q(good / "stack.json") + " " + q(good / "points.txt"),
       "classify " + q(good / "cube.off") + " " + q(good / "points.txt"),

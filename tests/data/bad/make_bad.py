@@ -137,6 +137,9 @@ def mesh_cases():
          ["declares 4 triangles", "284 bytes", "400 bytes follow the last declared triangle"])
     case("stl_bin_count_huge.stl", binary_stl(cube, count=0xFFFFFFFF), "convert {file} {out}.vdb",
          ["declares 4294967295 triangles", "has %d bytes" % full])
+    solid_header = b"solid cube (a binary STL whose header starts like ASCII)".ljust(80, b" ") + binary_stl(cube)[80:]
+    case("stl_bin_solid_header_truncated.stl", solid_header[:84 + 50 * 9 + 7], "mass {file}",
+         ["binary STL declares 12 triangles", "triangle 9 is incomplete"])
     nan_tris = [list(t) for t in cube]
     nan_tris[3] = [cube[3][0], (float("nan"), 0.0, 1.0), cube[3][2]]
     case("stl_bin_nan.stl", binary_stl(nan_tris), "mass {file}", ["binary STL triangle 3", "non-finite", "vertex 1"])
@@ -290,6 +293,8 @@ def mesh_cases():
     b = list(p)
     b[1] = "format binary_middle_endian 1.0"
     case("ply_bad_format.ply", text(b), "mass {file}", [":2: ", "unsupported PLY format 'binary_middle_endian'"])
+    case("ply_comment_before_format.ply", text(p[:1] + ["comment the format line must come first"] + p[1:]), "mass {file}",
+         [":2: ", "expected the 'format' line right after 'ply', found 'comment'"])
     b = list(p)
     b[1] = "format ascii 2.0"
     case("ply_bad_version.ply", text(b), "mass {file}", [":2: ", "unsupported PLY version '2.0'"])
@@ -379,6 +384,12 @@ def stack_cases():
     write("good/stack.json", good)
     write("good/cube.off", text(off()))
     write("good/points.txt", "0.5 0.5 0.5\n0 0 0\n1, 1, 1\n")
+    # Valid files in the forms real exporters write: CRLF line ends, comments, COFF colours, PLY comments.
+    write("good/cube_crlf.stl", text(ascii_stl(tris())).replace("\n", "\r\n"))
+    write("good/cube_colours.off", text(["COFF", "# a comment", "8 12 0"] + ["%s 255 0 0 255" % " ".join(num(c) for c in v) for v in CUBE_V] +
+                                     ["3 %d %d %d 0.5 0.5 0.5" % f for f in CUBE_F]))
+    write("good/cube.ply", text(ply_ascii()[:2] + ["comment made by make_bad.py", "obj_info cube"] + ply_ascii()[2:]))
+    write("good/cube_bin.ply", ply_binary())
 
     s = stage()
     s["displacements"] = s["displacements"][:7]
