@@ -374,6 +374,17 @@ void check_off(const std::string& path, long long size) {
 // ---------------------------------------------------------------------------------------------------------
 // OBJ
 
+/// The OBJ statements CGAL's reader accepts (it refuses the file at any other, 'l' and 'mg' included).
+bool is_known_obj_statement(std::string_view s) {
+  static const std::array<const char*, 47> kKnown{
+      "v",        "vt",       "vn",     "vp",    "f",     "p",        "o",      "g",      "s",
+      "usemtl",   "mtllib",   "bevel",  "lod",   "ctech", "c_interp", "usemap",  "stech",  "d_interp", "shadow_obj",
+      "trace_obj", "cstype",  "deg",    "step",  "bmat",  "con",     "curv",     "curv2",  "surf",   "parm",
+      "trim",     "hole",     "scrv",   "sp",    "end",   "surf_1",  "q0_1",     "q1_1",   "curv2d_1", "surf_2",
+      "q0_2",     "q1_2",     "curv2d_2", "bsp", "bzp",   "cdc",     "cdp",      "res"};
+  return std::any_of(kKnown.begin(), kKnown.end(), [&](const char* k) { return s == k; });
+}
+
 void check_obj(const std::string& path) {
   LineReader r(path, '#');
   auto fail = [&](const std::string& what) { throw ParseError(path, what, r.number()); };
@@ -409,8 +420,10 @@ void check_obj(const std::string& path) {
         }
       }
       ++faces;
+    } else if (!is_known_obj_statement(t[0])) {
+      fail("OBJ statement " + quote(t[0]) + " is unknown or not supported (a solid needs 'v' and 'f' lines)");
     }
-    // Other statements (vn, vt, g, o, s, usemtl, mtllib, l, p) carry nothing the solid needs.
+    // The other statements (vn, vt, g, o, s, usemtl, mtllib, p, ...) carry nothing the solid needs.
   }
   if (faces == 0)
     throw ParseError(path, "empty mesh: no faces ('f' lines) in the file, " + count_text(vertices, "vertex", "vertices"));

@@ -285,6 +285,10 @@ def mesh_cases():
     b[1 + 8 + 6] = "f 1 2"
     case("obj_face_two_vertices.obj", text(b), "mass {file}", [":16: ", "face 6 has 2 vertices"])
     case("obj_no_faces.obj", text(ob[:9]), "mass {file}", ["no faces"])
+    b = list(ob)
+    b[1 + 8 + 4] = "n 1 2 3"
+    case("obj_unknown_statement.obj", text(b), "mass {file}", [":14: ", "OBJ statement 'n' is unknown or not supported"])
+    case("obj_polyline.obj", text(ob + ["l 1 2 3"]), "mass {file}", [":22: ", "OBJ statement 'l'"])
     case("obj_open.obj", text(obj(faces=CUBE_F[2:])), "mass {file}", ["not a closed surface"], category="open")
 
     # PLY (ASCII header: 9 lines; vertices on lines 10..17, faces on 18..29)
