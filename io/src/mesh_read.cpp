@@ -6,6 +6,7 @@
 #include "ffd/io/solid_file.hpp"
 #include "mesh_syntax.hpp"
 #include "ffd/solids/mesh_solid.hpp"
+#include "mesh_read_3mf.hpp"
 
 #include <Eigen/Geometry>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -86,10 +87,8 @@ std::string MeshReadReport::summary() const {
 
 solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_out) {
   const std::string ext = lower_extension(path);
-  if (ext == ".3mf")
-    throw ParseError(path, "3MF is not supported by this build (CGAL's 3MF reader needs lib3mf); export STL, OFF, OBJ or PLY");
-  if (!is_mesh_file_extension(ext))
-    throw ParseError(path, "not a mesh file: the extension must be .stl, .off, .obj or .ply");
+  if (!is_mesh_file_extension(ext) && ext != ".3mf")
+    throw ParseError(path, "not a mesh file: the extension must be .stl, .off, .obj, .ply or .3mf");
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw IoError(path, path + ": cannot open: no such file");
   if (S_ISDIR(st.st_mode)) throw IoError(path, path + ": cannot open: is a directory");
@@ -98,6 +97,10 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
     if (!probe) throw IoError(path, path + ": cannot open: permission denied or unreadable");
   }
   if (st.st_size == 0) throw ParseError(path, "empty file");
+  if (ext == ".3mf") {  // a zip container: lib3mf does the parsing (mesh_read_3mf.cpp)
+    if (format_out) *format_out = "3mf";
+    return detail::read_3mf_soup(path);
+  }
   std::string format = ext.substr(1);
   // Our own syntax pass first: precise messages, and counts bounded by the file size before CGAL allocates.
   const bool binary_stl = detail::check_mesh_syntax(path, ext, static_cast<long long>(st.st_size)).binary_stl;

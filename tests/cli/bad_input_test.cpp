@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The categories the test cases below run; a manifest category outside this list would silently go untested.
-const std::set<std::string> kCategories = {"stl", "off", "obj", "ply", "empty", "open", "nonmanifold", "zeroarea",
+const std::set<std::string> kCategories = {"stl", "off", "obj", "ply", "3mf", "empty", "open", "nonmanifold", "zeroarea",
                                            "stack", "stackguard", "points", "stackresult", "implicit",
                                            "implicitguard", "vdb", "voxelguard"};
 
@@ -246,8 +246,8 @@ TEST_CASE("bad_input: malformed OFF and OBJ files are refused with the line name
   run_categories({"off", "obj"});
 }
 
-TEST_CASE("bad_input: malformed PLY files and empty files are refused", "[cli][bad_input]") {
-  run_categories({"ply", "empty"});
+TEST_CASE("bad_input: malformed PLY and 3MF files and empty files are refused", "[cli][bad_input]") {
+  run_categories({"ply", "3mf", "empty"});
 }
 
 TEST_CASE("bad_input: open, non-manifold and zero-area meshes are refused as solids", "[cli][bad_input]") {

@@ -103,6 +103,22 @@ TEST_CASE("mesh_read: OpenSCAD CSG output (slivers, quads in OFF) loads as one c
   CHECK(std::abs(signed_volume(off.mesh) - v) <= kAcrossFormats * v);
 }
 
+TEST_CASE("mesh_read: OpenSCAD's 3MF export loads like its binary STL (both float32)", "[io][mesh_read]") {
+  if (!ffd::io::can_read_3mf()) {
+    WARN("this build has no lib3mf: checking that .3mf is refused with a message");
+    CHECK_THROWS_WITH(read_mesh(kData + "bracket.3mf"), Catch::Contains("3MF is not supported by this build"));
+    return;
+  }
+  const auto m = read_mesh(kData + "bracket.3mf");
+  const auto binary = read_mesh(kData + "bracket_bin.stl");
+  require_solid(m.mesh);
+  CHECK(m.report.format == "3mf");
+  CHECK(m.report.repair.shells == 1);
+  const double v = signed_volume(binary.mesh);
+  CHECK(std::abs(signed_volume(m.mesh) - v) <= kAcrossFormats * v);
+  CHECK(m.mesh.triangles.size() == binary.mesh.triangles.size());
+}
+
 TEST_CASE("mesh_read: inside-out and mixed-winding polyhedron() exports are reoriented", "[io][mesh_read]") {
   const auto inside_out = read_mesh(kData + "polyhedron_inside_out.stl");
   require_solid(inside_out.mesh);

@@ -517,6 +517,9 @@ def implicit_cases():
 
 def vdb_cases():
     case("vdb_not_a_vdb.vdb", "this is a text file, not OpenVDB\n", "mass {file}", ["not a readable VDB file"])
+    # 3MF is a zip container read by lib3mf; text in its place must be refused in one line.
+    case("mesh_not_a_3mf.3mf", "solid not really a 3mf\n", "mass {file}", ["not a readable 3MF file"],
+         category="3mf")
     case("vdb_fog_volume.vdb", None, "mass {file}", ["no float level-set grid", "fog volume"], generated="fog_volume")
     case("vdb_vec3_grid.vdb", None, "mass {file}", ["no float level-set grid", "vec3s"], generated="vec3_grid")
     case("vdb_fog_named.vdb", None, "convert {file} {out}.stl --grid density", ["grid 'density' is a fog volume, not a level set"],

@@ -8,6 +8,7 @@ scad() { openscad --export-format "$3" -o "$2" "$1" 2> "${2}.log" || { cat "${2}
 scad bracket.scad bracket_ascii.stl asciistl
 scad bracket.scad bracket_bin.stl binstl
 scad bracket.scad bracket.off off
+scad bracket.scad bracket.3mf 3mf
 scad polyhedron_inside_out.scad polyhedron_inside_out.stl asciistl
 scad polyhedron_mixed.scad polyhedron_mixed.off off
 scad shells.scad shells.off off

@@ -1,8 +1,8 @@
-// Mesh files (DESIGN.md §6): STL (ASCII and binary), OFF, OBJ and PLY read as polygon soups through CGAL's IO,
+// Mesh files (DESIGN.md §6): STL (ASCII and binary), OFF, OBJ, PLY and 3MF read as polygon soups through CGAL's IO,
 // then repaired into a closed, oriented, 2-manifold triangle mesh (solids::repair_polygon_soup: merge duplicate
 // vertices, drop degenerate faces, orient, triangulate polygons); a file that cannot become a closed solid is
 // refused with a message that names the file and says why and where. Writers for the same formats (binary STL by
-// default), always atomic (temporary file, then rename).
+// default; 3MF is read only), always atomic (temporary file, then rename).
 #pragma once
 
 #include "ffd/solids/mesh_repair.hpp"
@@ -19,7 +19,7 @@ struct MeshReadOptions {
 };
 
 struct MeshReadReport {
-  /// "stl_ascii", "stl_binary", "off", "obj" or "ply".
+  /// "stl_ascii", "stl_binary", "off", "obj", "ply" or "3mf".
   std::string format;
   /// What the repair did (merged vertices, dropped faces, reoriented polygons, shells, ...).
   solids::MeshRepairReport repair;
@@ -32,8 +32,10 @@ struct MeshReadResult {
   MeshReadReport report;
 };
 
-/// Extensions read_mesh and write_mesh know (lower case, with the dot).
+/// Extensions read_mesh and write_mesh know (lower case, with the dot). read_mesh also reads .3mf when
+/// can_read_3mf() (the build found lib3mf; CGAL's 3MF reader).
 bool is_mesh_file_extension(const std::string& ext);
+bool can_read_3mf();
 
 /// Reads the file as a polygon soup without repair. Throws IoError when it cannot be opened, ParseError
 /// ("PATH: ...") when it is empty, malformed, has a face index out of range or a non-finite coordinate
