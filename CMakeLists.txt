@@ -16,17 +16,28 @@ option(FFD_NATIVE "Tune for this machine (-march=native, 512-bit vectors); the b
 option(FFD_BUILD_TESTS "Build the Catch2 tests" ON)
 option(FFD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(FFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FFD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; instruments every library with ASan+UBSan)" OFF)
+if(FFD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(WARNING "FFD_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: no fuzz targets")
+  set(FFD_FUZZ OFF)
+endif()
 
 # Every TU gets the same ISA flags: Eigen's fixed-size types must agree across translation units.
 if(FFD_NATIVE)
   add_compile_options(-march=native -mprefer-vector-width=512)
 endif()
 if(FFD_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # -fno-sanitize-recover: undefined behaviour aborts the test instead of printing and carrying on.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(FFD_FUZZ)
+  # Coverage instrumentation and sanitizers in every library; libFuzzer's main is linked into fuzz/ only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 # -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # OpenVDB ships only a Find module on Debian; it flips BUILD_SHARED_LIBS, so every add_library below
 # says STATIC or SHARED explicitly.
@@ -58,6 +69,9 @@ if(FFD_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
   add_subdirectory(tests)
+endif()
+if(FFD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(FFD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
