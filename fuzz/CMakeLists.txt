@@ -17,3 +17,7 @@ ffd_add_fuzzer(fuzz_implicit_json LIBS ffd_io_implicit)
 foreach(t stl stl_binary off obj ply)
   ffd_add_fuzzer(fuzz_mesh_${t} LIBS ffd_io_mesh)
 endforeach()
+
+# CGAL's OFF scanner casts face indices read as doubles to size_t (see ubsan.supp): in the TU that
+# instantiates CGAL's readers that one check is recoverable, so the suppression file can silence it there.
+set_property(TARGET ffd_io_mesh APPEND PROPERTY COMPILE_OPTIONS -fsanitize-recover=float-cast-overflow)
