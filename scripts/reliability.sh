@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The reliability part of CI (docs/reliability.md), run by scripts/test.sh after the Release tests:
+# (a) every test under AddressSanitizer + UndefinedBehaviorSanitizer (GCC, build-asan/), (b) the libFuzzer
+# targets (clang-14, build-fuzz/) for FFD_FUZZ_SECONDS each (default 60). Prints the wall time of each part.
+# Environment: FFD_JOBS (parallelism), FFD_FUZZ_SECONDS, FFD_SANITIZE_TESTS (a ctest -R regex; default all).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+jobs=${FFD_JOBS:-$(nproc)}
+
+# Sanitizer options: stop at the first report, with a stack trace; leaks count. UBSan is compiled with
+# -fno-sanitize-recover, so undefined behaviour aborts the test. Suppressions cover third-party code only.
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+export LSAN_OPTIONS="suppressions=$root/scripts/sanitizers/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/sanitizers/ubsan.supp"
+
+t0=$(date +%s)
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_SANITIZE=ON -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build-asan -j "$jobs"
+t1=$(date +%s)
+(cd build-asan && ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 ${FFD_SANITIZE_TESTS:+-R "$FFD_SANITIZE_TESTS"})
+t2=$(date +%s)
+scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
+t3=$(date +%s)
+echo "reliability: sanitizer build $((t1 - t0)) s, sanitizer tests $((t2 - t1)) s, fuzz build+runs $((t3 - t2)) s"
