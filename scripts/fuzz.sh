@@ -7,7 +7,8 @@
 # timeouts and out-of-memory inputs land in build-fuzz/fuzz-artifacts/<target>/ (see docs/reliability.md).
 # Prints per target: runs, CPU seconds, coverage (cov = edges, ft = features), findings. Exit 1 on any finding.
 # Environment: FFD_FUZZ_BUILD (build dir), FFD_JOBS (build parallelism), FFD_FUZZ_RSS_MB (default 2048),
-# FFD_FUZZ_TIMEOUT (seconds per input, default 10), CC/CXX (default clang-14/clang++-14).
+# FFD_FUZZ_TIMEOUT (seconds per input, default 10), FFD_FUZZ_PARALLEL (targets run at once, default 1),
+# CC/CXX (default clang-14/clang++-14).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -45,9 +46,9 @@ collect_seeds() {  # kind dir
   rm -rf "$dir"; mkdir -p "$dir"
   cp fuzz/seeds/"$kind"/* "$dir"/
   case $kind in
-    stack) grep -rlZ --include='*.json' '"ffd-stack"' tests/data 2>/dev/null | xargs -0 -r cp -t "$dir" || true ;;
-    implicit) grep -rlZ --include='*.json' '"ffd-implicit"' tests/data 2>/dev/null | xargs -0 -r cp -t "$dir" || true ;;
-    points) find tests/data \( -name '*.xyz' -o -name '*.pts' -o -name '*points*.txt' \) -print0 | xargs -0 -r cp -t "$dir" ;;
+    stack) grep -rlZ --include='*.json' '"ffd-stack"' tests/data 2>/dev/null | xargs -0 -r cp --backup=numbered -t "$dir" || true ;;
+    implicit) grep -rlZ --include='*.json' '"ffd-implicit"' tests/data 2>/dev/null | xargs -0 -r cp --backup=numbered -t "$dir" || true ;;
+    points) find tests/data \( -name '*.xyz' -o -name '*.pts' -o -name '*points*.txt' \) -print0 | xargs -0 -r cp --backup=numbered -t "$dir" ;;
     *) find tests/data -iname "*.$kind" -print0 | xargs -0 -r cp --backup=numbered -t "$dir" ;;
   esac
 }
@@ -56,11 +57,12 @@ collect_seeds() {  # kind dir
 if [ -z "${ASAN_SYMBOLIZER_PATH:-}" ] && [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
   export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
 fi
-export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=0:print_stacktrace=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1:suppressions=$root/fuzz/ubsan.supp}
-failed=0
-summary=()
-for t in "${targets[@]}"; do
+# The fuzz runs' own sanitizer options (not inherited: the suppressions are those of the fuzz build).
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$root/fuzz/ubsan.supp
+# One target: fuzz it, then write its summary line to $build/fuzz-logs/<target>.summary; returns 1 on a finding.
+run_target() {
+  local t=$1 kind seeds corpus artifacts before log rc runs cov cpu after found status
   kind=$(kind_of "$t")
   seeds=$build/fuzz-seeds/$t corpus=$build/fuzz-corpus/$t artifacts=$build/fuzz-artifacts/$t
   collect_seeds "$kind" "$seeds"
@@ -78,16 +80,32 @@ for t in "${targets[@]}"; do
   set -e
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$log" | tail -1 || true)
-  cpu=$(awk '{printf "%.0f", $1 + $2}' "$log.time" 2>/dev/null || echo "?")
+  # time -o starts with "Command exited with non-zero status N" when the fuzzer failed: the figures are last.
+  cpu=$(tail -n 1 "$log.time" | awk '{printf "%.0f", $1 + $2}' 2>/dev/null || echo "?")
   after=$(find "$artifacts" -type f | wc -l)
   found=$((after - before))
   status=ok
   if [ "$found" -gt 0 ] || [ "$rc" -ne 0 ]; then
     status="FOUND $found (exit $rc; see $log and $artifacts)"
-    failed=1
   fi
-  summary+=("$(printf '%-22s runs %-9s cpu %5ss  %-20s %s' "$t" "${runs:-?}" "$cpu" "${cov:-cov: ?}" "$status")")
+  printf '%-22s runs %-9s cpu %5ss  %-20s %s\n' "$t" "${runs:-?}" "$cpu" "${cov:-cov: ?}" "$status" \
+    >"$build/fuzz-logs/$t.summary"
+  [ "$status" = ok ]
+}
+
+# FFD_FUZZ_PARALLEL targets at a time (default 1), each on one core.
+lanes=${FFD_FUZZ_PARALLEL:-1}
+failed=0
+pids=()
+for t in "${targets[@]}"; do
+  run_target "$t" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$lanes" ]; then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
 done
+for p in "${pids[@]}"; do wait "$p" || failed=1; done
 echo "fuzz summary (${seconds}s per target):"
-printf '  %s\n' "${summary[@]}"
+for t in "${targets[@]}"; do printf '  %s' "$(cat "$build/fuzz-logs/$t.summary")"; echo; done
 exit $failed

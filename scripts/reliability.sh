@@ -10,16 +10,17 @@ jobs=${FFD_JOBS:-$(nproc)}
 
 # Sanitizer options: stop at the first report, with a stack trace; leaks count. UBSan is compiled with
 # -fno-sanitize-recover, so undefined behaviour aborts the test. Suppressions cover third-party code only.
-export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
-export LSAN_OPTIONS="suppressions=$root/scripts/sanitizers/lsan.supp:print_suppressions=0"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/sanitizers/ubsan.supp"
+asan_options="halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+lsan_options="suppressions=$root/scripts/sanitizers/lsan.supp:print_suppressions=0"
+ubsan_options="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/sanitizers/ubsan.supp"
 
 t0=$(date +%s)
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_SANITIZE=ON -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j "$jobs"
 t1=$(date +%s)
-(cd build-asan && ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 ${FFD_SANITIZE_TESTS:+-R "$FFD_SANITIZE_TESTS"})
+(cd build-asan && ASAN_OPTIONS=$asan_options LSAN_OPTIONS=$lsan_options UBSAN_OPTIONS=$ubsan_options ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 ${FFD_SANITIZE_TESTS:+-R "$FFD_SANITIZE_TESTS"})
 t2=$(date +%s)
-scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
+# On a dedicated CI machine the targets run side by side, one per core.
+FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
 t3=$(date +%s)
 echo "reliability: sanitizer build $((t1 - t0)) s, sanitizer tests $((t2 - t1)) s, fuzz build+runs $((t3 - t2)) s"

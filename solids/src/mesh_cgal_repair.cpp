@@ -308,10 +308,12 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
       rep.warnings.push_back("could not remove every zero-area triangle");
     mesh.collect_garbage();
     rep.dropped_degenerate_faces += before - mesh.number_of_faces();
-    // Nothing left (every triangle had zero area) is trivially "closed", and CGAL's orientation code
-    // indexes its per-shell arrays without checking for zero shells.
-    if (mesh.number_of_faces() == 0)
-      return fail(MeshRepairStatus::Empty, "every triangle has zero area (" + plural(degenerate, "degenerate triangle") + ")");
+  }
+  // A mesh with no faces left (every triangle had zero area, or the soup gave no face) is trivially
+  // "closed", and CGAL's orient_to_bound_a_volume indexes its per-shell arrays without checking for zero shells.
+  if (mesh.number_of_faces() == 0) {
+    return fail(MeshRepairStatus::Empty, degenerate ? "every triangle has zero area (" + plural(degenerate, "degenerate triangle") + ")"
+                                                    : std::string("no faces left after the repair"));
   }
 
   if (!CGAL::is_closed(mesh)) {

@@ -23,14 +23,25 @@ std::string parse_error_of(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("mesh_fuzz_regressions: a closed mesh whose every triangle has zero area is refused as empty",
+TEST_CASE("mesh_fuzz_regressions: a mesh with no face left after the repair is refused as empty",
           "[io][mesh_read][fuzz]") {
-  // Found by fuzz_mesh_stl and fuzz_mesh_obj: after the zero-area triangles were dropped nothing was left,
-  // the empty mesh counted as closed and CGAL's orient_to_bound_a_volume read past its zero-shell arrays.
+  // Found by fuzz_mesh_stl and fuzz_mesh_obj: nothing was left after the repair (here: every triangle of a
+  // flat tetrahedron has zero area; a mangled OBJ), the empty mesh counted as closed and CGAL's
+  // orient_to_bound_a_volume read element 0 of its empty per-shell array.
   for (const char* name : {"collinear_tetrahedron.off", "degenerate_faces.obj"}) {
     const std::string path = kRegressions + name;
     const std::string msg = parse_error_of(path);
     INFO(msg);
-    CHECK(msg.find(path + ": empty mesh: every triangle has zero area") == 0);
+    CHECK(msg.find(path + ": empty mesh: ") == 0);
   }
+}
+
+TEST_CASE("mesh_fuzz_regressions: a ply header with a property before any element is refused with its line",
+          "[io][mesh_read][fuzz]") {
+  // Found by fuzz_mesh_ply: CGAL's PLY header parser appended the property to the last element of an
+  // empty list (a write through std::vector::back() of an empty vector).
+  const std::string path = kRegressions + "property_before_element.ply";
+  const std::string msg = parse_error_of(path);
+  INFO(msg);
+  CHECK(msg.find(path + ":4: malformed ply header: 'property' before any 'element'") == 0);
 }
