@@ -316,6 +316,8 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
     mesh.collect_garbage();
     rep.dropped_degenerate_faces += before - mesh.number_of_faces();
   }
+  // A mesh with no faces left is trivially "closed", and CGAL's orient_to_bound_a_volume indexes its per-shell
+  // arrays without checking for zero shells (found by fuzzing): refuse it here.
   if (mesh.number_of_faces() == 0) return fail(MeshRepairStatus::Empty, "no faces left after removing zero-area ones");
 
   if (!CGAL::is_closed(mesh)) {

@@ -1,0 +1,47 @@
+// Regression tests for what fuzzing found in the mesh loading path (docs/reliability.md): each input under
+// tests/data/fuzz-regressions/ once crashed or triggered a sanitizer report; now it must load as the CLI
+// loads it (io::load_mesh_solid, what io::load_solid calls for a mesh) and be refused with a ParseError naming the file and the problem.
+#include "ffd/io/errors.hpp"
+#include "ffd/io/solid_file.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+namespace {
+
+const std::string kRegressions = std::string(FFD_TEST_DATA_DIR) + "/fuzz-regressions/";
+
+std::string parse_error_of(const std::string& path) {
+  try {
+    ffd::io::load_mesh_solid(path, {});
+  } catch (const ffd::io::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("mesh_fuzz_regressions: a mesh with no face left after the repair is refused as empty",
+          "[io][mesh_read][fuzz]") {
+  // Found by fuzz_mesh_stl and fuzz_mesh_obj: nothing was left after the repair (here: every triangle of a
+  // flat tetrahedron has zero area; a mangled OBJ), the empty mesh counted as closed and CGAL's
+  // orient_to_bound_a_volume read element 0 of its empty per-shell array.
+  for (const char* name : {"collinear_tetrahedron.off", "degenerate_faces.obj"}) {
+    const std::string path = kRegressions + name;
+    const std::string msg = parse_error_of(path);
+    INFO(msg);
+    CHECK(msg.find(path + ": empty mesh: ") == 0);
+  }
+}
+
+TEST_CASE("mesh_fuzz_regressions: a ply header with a property before any element is refused with its line",
+          "[io][mesh_read][fuzz]") {
+  // Found by fuzz_mesh_ply: CGAL's PLY header parser appended the property to the last element of an
+  // empty list (a write through std::vector::back() of an empty vector).
+  const std::string path = kRegressions + "property_before_element.ply";
+  const std::string msg = parse_error_of(path);
+  INFO(msg);
+  CHECK(msg.find(path + ":4: malformed ply header: 'property' before any 'element'") == 0);
+}
