@@ -8,6 +8,8 @@
 # Prints per target: runs, CPU seconds, coverage (cov = edges, ft = features), findings. Exit 1 on any finding.
 # Environment: FFD_FUZZ_BUILD (build dir), FFD_JOBS (build parallelism), FFD_FUZZ_RSS_MB (default 2048),
 # FFD_FUZZ_TIMEOUT (seconds per input, default 10), FFD_FUZZ_PARALLEL (targets run at once, default 1),
+# FFD_FUZZ_DETERMINISTIC=1 (CI: a fixed seed and a fixed number of runs per target, still capped by the time,
+# so a clean tree gives the same verdict every time; new findings come from the longer time-based runs),
 # CC/CXX (default clang-14/clang++-14).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,6 +40,9 @@ kind_of() { case $1 in
 max_len_of() { case $1 in
   fuzz_stack_json | fuzz_implicit_json) echo 16384 ;; fuzz_points) echo 4096 ;;
   fuzz_mesh_stl_binary) echo 20000 ;; *) echo 8192 ;; esac; }
+# Runs per target in deterministic mode: about 30 s of a 2.1 GHz core each (mesh inputs run at 400-700/s).
+runs_of() { case $1 in
+  fuzz_stack_json | fuzz_implicit_json | fuzz_points) echo 100000 ;; *) echo 12000 ;; esac; }
 dict_of() { case $1 in
   fuzz_stack_json) echo stack_json ;; fuzz_implicit_json) echo implicit_json ;; *) kind_of "$1" ;; esac; }
 
@@ -75,7 +80,8 @@ run_target() {
   /usr/bin/time -f '%U %S' -o "$log.time" "$build/fuzz/$t" "$corpus" "$seeds" \
     -max_total_time="$seconds" -max_len="$(max_len_of "$t")" -rss_limit_mb="$rss_mb" -timeout="$timeout_s" \
     -dict="fuzz/dict/$(dict_of "$t").dict" -artifact_prefix="$artifacts/" \
-    -print_final_stats=1 -detect_leaks=1 >"$log" 2>&1
+    -print_final_stats=1 -detect_leaks=1 \
+    ${FFD_FUZZ_DETERMINISTIC:+-seed=1 -runs=$(runs_of "$t")} >"$log" 2>&1
   rc=$?
   set -e
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)

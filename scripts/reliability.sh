@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The reliability part of CI (docs/reliability.md), run by scripts/test.sh after the Release tests:
-# (a) every test under AddressSanitizer + UndefinedBehaviorSanitizer (GCC, build-asan/), (b) the libFuzzer
+# (a) tests under AddressSanitizer + UndefinedBehaviorSanitizer (GCC, build-asan/), (b) the libFuzzer
 # targets (clang-14, build-fuzz/) for FFD_FUZZ_SECONDS each (default 60). Prints the wall time of each part.
-# Environment: FFD_JOBS (parallelism), FFD_FUZZ_SECONDS, FFD_SANITIZE_TESTS (a ctest -R regex; default all),
+# Environment: FFD_JOBS (parallelism), FFD_FUZZ_SECONDS, FFD_SANITIZE_FULL=1 (every test binary; default the
+# kernel and io tests), FFD_SANITIZE_TESTS (a ctest -R regex overriding the default),
 # FFD_SANITIZE_EXCLUDE (a ctest -E regex), FFD_FUZZ_PARALLEL (default: FFD_JOBS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,14 +21,30 @@ ubsan_options="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/san
 # (sampled min det -0.005; passes at -O2 without it, no sanitizer report). FFD_SANITIZE_EXCLUDE overrides.
 exclude=${FFD_SANITIZE_EXCLUDE-"bent so its image overlaps itself"}
 
+# What runs under the sanitizers. A GCC ASan+UBSan build of everything takes about 30 minutes on 2 cores (the
+# CGAL and OpenVDB translation units), too long for CI next to the Release tests: CI builds and runs the
+# kernel and io test binaries (every reader of JSON and points files); the mesh readers run instrumented
+# in the fuzz targets below. FFD_SANITIZE_FULL=1 builds and runs the whole suite (docs/reliability.md).
+if [ "${FFD_SANITIZE_FULL:-0}" = 1 ]; then
+  asan_targets=(all)
+  default_tests=""
+else
+  asan_targets=(ffd_test_kernel ffd_test_io)
+  default_tests="^ffd_test_(kernel|io):"
+fi
+tests=${FFD_SANITIZE_TESTS-$default_tests}
+
 t0=$(date +%s)
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_SANITIZE=ON -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-asan -j "$jobs"
+cmake --build build-asan -j "$jobs" --target "${asan_targets[@]}"
 t1=$(date +%s)
 (cd build-asan && ASAN_OPTIONS=$asan_options LSAN_OPTIONS=$lsan_options UBSAN_OPTIONS=$ubsan_options ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 \
-  ${FFD_SANITIZE_TESTS:+-R "$FFD_SANITIZE_TESTS"} ${exclude:+-E "$exclude"})
+  ${tests:+-R "$tests"} ${exclude:+-E "$exclude"})
 t2=$(date +%s)
 # On a dedicated CI machine the targets run side by side, one per core.
-FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
+# Deterministic (fixed seed and run count) so the verdict depends on the tree, not on luck; the longer
+# time-based run of docs/reliability.md is where new findings come from.
+FFD_FUZZ_DETERMINISTIC=${FFD_FUZZ_DETERMINISTIC-1} FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} \
+  scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
 t3=$(date +%s)
 echo "reliability: sanitizer build $((t1 - t0)) s, sanitizer tests $((t2 - t1)) s, fuzz build+runs $((t3 - t2)) s"

@@ -245,6 +245,9 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
     if (!soup.points[i].allFinite())
       return fail(MeshRepairStatus::NonFinite, "vertex " + std::to_string(i) + " has a non-finite coordinate " +
                                                    format_point(soup.points[i]));
+    if (soup.points[i].cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
+      return fail(MeshRepairStatus::NonFinite, "vertex " + std::to_string(i) + " at " + format_point(soup.points[i]) +
+                                                   " is beyond the supported coordinate range of +-1e12 (wrong units?)");
   }
 
   std::vector<Point> points;

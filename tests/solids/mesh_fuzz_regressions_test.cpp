@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -43,5 +44,24 @@ TEST_CASE("mesh_fuzz_regressions: a ply header with a property before any elemen
   const std::string path = kRegressions + "property_before_element.ply";
   const std::string msg = parse_error_of(path);
   INFO(msg);
-  CHECK(msg.find(path + ":4: malformed ply header: 'property' before any 'element'") == 0);
+  // The syntax pass (io/src/mesh_syntax.cpp) now stops this input one line earlier, at the mangled keyword.
+  CHECK(msg.find(path + ":3: unexpected 'elemnt' in the PLY header") == 0);
+}
+
+TEST_CASE("mesh_fuzz_regressions: the first open findings are refused before CGAL sees them", "[io][mesh_read][fuzz]") {
+  // fuzz_mesh_off: CGAL's OFF reader resized a face's index list to the declared count before reading it (an
+  // 89-byte file asked for 343 GB); fuzz_mesh_obj: a mangled face reached CGAL's triangulate_faces, which crashed.
+  // Both are now stopped by the syntax pass (io/src/mesh_syntax.cpp) with the line named.
+  const std::pair<const char*, const char*> cases[] = {
+      {"off_huge_face_count.off", ":2: face 0 declares 3 vertices but lists 2"},
+      {"obj_triangulate_segv.obj", ":16: face 4: '1v' is not a vertex index"},
+      // fuzz_mesh_ply: float32 coordinates near 1e21 were accepted and `ffd mass` printed a volume of -3e27.
+      {"ply_huge_coordinates.ply", "beyond the supported coordinate range of +-1e12"}};
+  for (const auto& [name, expected] : cases) {
+    const std::string path = kRegressions + name;
+    const std::string msg = parse_error_of(path);
+    INFO(msg);
+    CHECK(msg.find(path) == 0);
+    CHECK(msg.find(expected) != std::string::npos);
+  }
 }

@@ -27,6 +27,12 @@ struct PolygonSoup {
   std::vector<std::vector<std::size_t>> polygons;
 };
 
+/// Largest |coordinate| a mesh may have, model units. Volumes grow as the cube and inertia as the fifth power
+/// of the coordinates, and the divergence-theorem sums cancel terms of that size: beyond 1e12 a part of
+/// millimetre size no longer has a meaningful volume in double precision (a fuzzed file at 1e21 came out at
+/// -3e27). Far beyond any CAD model (the tested range is 1e-6 to 1e6).
+inline constexpr double kMaxMeshCoordinate = 1e12;
+
 struct MeshRepairOptions {
   /// Accept a self-intersecting mesh (with a warning) instead of refusing it. Shells are then oriented by the
   /// sign of their own volume, which cannot recognise cavities.
@@ -37,7 +43,7 @@ enum class MeshRepairStatus {
   Ok,
   Empty,             ///< no points or no polygons
   BadIndex,          ///< a polygon refers to a point that does not exist, or has fewer than 3 vertices
-  NonFinite,         ///< a coordinate is NaN or infinite
+  NonFinite,         ///< a coordinate is NaN, infinite or beyond kMaxMeshCoordinate
   NonManifold,       ///< an edge shared by more than two polygons, or a vertex where shells touch
   NotClosed,         ///< boundary edges remain
   SelfIntersecting,  ///< triangles intersect (and allow_self_intersections is off)
