@@ -25,6 +25,14 @@ endif()
 # Every TU gets the same ISA flags: Eigen's fixed-size types must agree across translation units.
 if(FFD_NATIVE)
   add_compile_options(-march=native -mprefer-vector-width=512)
+  # GCC 12's SLP vectoriser miscompiles Eigen 2-vector code with AVX-512VL: (a.normalized() +
+  # b.normalized()).normalized() of two Vector2d came out unnormalised and wrong at -O2 -march=native
+  # (correct at -O1, with -mno-avx512vl, without SLP, and with clang). Found because the overlapping-bar test
+  # lattice differed between the Release and the sanitizer builds. Our hot loops use explicit vector types
+  # and the loop vectoriser, not SLP.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-tree-slp-vectorize)
+  endif()
 endif()
 if(FFD_SANITIZE)
   # -fno-sanitize-recover: undefined behaviour aborts the test instead of printing and carrying on.

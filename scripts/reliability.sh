@@ -16,10 +16,9 @@ asan_options="halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_ch
 lsan_options="suppressions=$root/scripts/sanitizers/lsan.supp:print_suppressions=0"
 ubsan_options="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/sanitizers/ubsan.supp"
 
-# Excluded under sanitizers (open, docs/reliability.md): the premise of this certificate test (dense sampling
-# finds det J > 0 on the overlapping bar) fails whenever GCC instruments the test with -fsanitize=undefined
-# (sampled min det -0.005; passes at -O2 without it, no sanitizer report). FFD_SANITIZE_EXCLUDE overrides.
-exclude=${FFD_SANITIZE_EXCLUDE-"bent so its image overlaps itself"}
+# Nothing is excluded: the certificate test that once failed only in this build did so because GCC's SLP
+# vectoriser miscompiled the Release build's test lattice (CMakeLists.txt); FFD_SANITIZE_EXCLUDE (ctest -E).
+exclude=${FFD_SANITIZE_EXCLUDE-}
 
 # What runs under the sanitizers. A GCC ASan+UBSan build of everything takes about 30 minutes on 2 cores (the
 # CGAL and OpenVDB translation units), too long for CI next to the Release tests: CI builds and runs the

@@ -288,12 +288,14 @@ MeshSyntax check_stl(const std::string& path, long long size) {
 // ---------------------------------------------------------------------------------------------------------
 // OFF
 
-bool is_off_header(const std::string& h) {
-  // [ST][C][N]OFF: texture coordinates, colours and normals after each vertex's x y z.
+/// [ST][C][N]OFF: texture coordinates, colours and normals after each vertex's x y z. Sets `values` to the
+/// least number of values a vertex line of that variant holds (x y z, 3 normal, 3 colour, 2 texture).
+bool is_off_header(const std::string& h, std::size_t& values) {
   std::string_view v = h;
-  if (v.substr(0, 2) == "ST") v.remove_prefix(2);
-  if (!v.empty() && v[0] == 'C') v.remove_prefix(1);
-  if (!v.empty() && v[0] == 'N') v.remove_prefix(1);
+  values = 3;
+  if (v.substr(0, 2) == "ST") v.remove_prefix(2), values += 2;
+  if (!v.empty() && v[0] == 'C') v.remove_prefix(1), values += 3;
+  if (!v.empty() && v[0] == 'N') v.remove_prefix(1), values += 3;
   return v == "OFF";
 }
 
@@ -303,7 +305,8 @@ void check_off(const std::string& path, long long size) {
   Tokens t;
   if (!r.next_tokens(t)) fail("no OFF header (the file holds only comments or blanks)");
   const std::string head(t[0]);
-  if (!is_off_header(head)) {
+  std::size_t vertex_values = 3;
+  if (!is_off_header(head, vertex_values)) {
     if (head.size() > 3 && head.compare(head.size() - 3, 3, "OFF") == 0)
       fail("unsupported OFF variant " + quote(head) + " (only 3-dimensional OFF, COFF, NOFF, STOFF are read)");
     fail("missing the OFF header: the first line must be 'OFF', found " + quote(head));
@@ -336,6 +339,11 @@ void check_off(const std::string& path, long long size) {
            std::to_string(counts_line) + ")");
     }
     if (t.size() < 3) fail("vertex " + std::to_string(v) + " has " + std::to_string(t.size()) + " coordinates, expected 3");
+    // CGAL's scanner reads the variant's extra values whether or not the line has them (an STOFF vertex line
+    // without its texture pair made it read out of bounds: found by fuzz_mesh_off).
+    if (t.size() < vertex_values)
+      fail("vertex " + std::to_string(v) + " has " + std::to_string(t.size()) + " values, but a " + head + " vertex has " +
+           std::to_string(vertex_values));
     for (std::size_t c = 0; c < t.size(); ++c) {
       double x;
       const Number n = parse_double(t[c], x);

@@ -56,7 +56,10 @@ TEST_CASE("mesh_fuzz_regressions: the first open findings are refused before CGA
       {"off_huge_face_count.off", ":2: face 0 declares 3 vertices but lists 2"},
       {"obj_triangulate_segv.obj", ":16: face 4: '1v' is not a vertex index"},
       // fuzz_mesh_ply: float32 coordinates near 1e21 were accepted and `ffd mass` printed a volume of -3e27.
-      {"ply_huge_coordinates.ply", "beyond the supported coordinate range of +-1e12"}};
+      {"ply_huge_coordinates.ply", "beyond the supported coordinate range of +-1e12"},
+      // fuzz_mesh_off (deterministic CI run): an STOFF vertex line without its texture pair made CGAL's scanner
+      // read out of bounds (ASan SEGV in File_scanner_OFF::scan_texture).
+      {"stoff_missing_texture.off", ":2: vertex 0 has 3 values, but a STOFF vertex has 5"}};
   for (const auto& [name, expected] : cases) {
     const std::string path = kRegressions + name;
     const std::string msg = parse_error_of(path);

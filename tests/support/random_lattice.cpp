@@ -141,7 +141,8 @@ double FoldedLattice::closed_form_det(const Vec3& stu) const {
 OverlappingBar overlapping_bar() {
   // Centreline: a planar cubic Bézier with crossed inner control points, which makes a loop
   // (self-crossing near s = 0.156 and s = 0.844); curvature radius >= 0.1, so a bar of width 0.05 keeps
-  // det J > 0 while its two arms overlap where the centreline crosses itself.
+  // det J > 0 (checked by dense sampling in the test) while its two arms overlap where the centreline crosses
+  // itself.
   const double width = 0.05, height = 0.05;
   const std::array<Eigen::Vector2d, 4> c = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.6, 1.0),
                                             Eigen::Vector2d(-0.6, 1.0), Eigen::Vector2d(1.0, 0.0)};
@@ -150,7 +151,12 @@ OverlappingBar overlapping_bar() {
   std::array<Eigen::Vector2d, 4> normal;
   normal[0] = left_normal(c[1] - c[0]);
   normal[3] = left_normal(c[3] - c[2]);
-  for (int i = 1; i <= 2; ++i) normal[i] = (left_normal(c[i] - c[i - 1]) + left_normal(c[i + 1] - c[i])).normalized();
+  // The inner normals are doubled: the cross direction of the lattice at s is sum_i B_i(s) normal_i, and with unit
+  // normals it nearly vanishes at the top of the loop (s = 1/2: the end normals point up, the inner ones down),
+  // leaving det J about -0.005 there. Doubled, it points along the curve's normal for every s.
+  constexpr double kInnerNormalScale = 2.0;
+  for (int i = 1; i <= 2; ++i)
+    normal[i] = kInnerNormalScale * (left_normal(c[i] - c[i - 1]) + left_normal(c[i + 1] - c[i])).normalized();
 
   Mat3 axes = Mat3::Zero();
   axes(0, 0) = 1.0;
