@@ -64,25 +64,6 @@ long find_non_finite_line(const std::string& path) {
   return 0;
 }
 
-// CGAL 5.5's PLY header parser appends each `property` to the last `element` without checking that there is
-// one (std::vector::back() of an empty vector: a wild write). Refuse such a header before CGAL sees it.
-void check_ply_property_order(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  long number = 0;
-  bool element_seen = false;
-  while (std::getline(in, line)) {
-    ++number;
-    std::istringstream ls(line);
-    std::string keyword;
-    ls >> keyword;
-    if (keyword == "end_header") return;
-    if (keyword == "element") element_seen = true;
-    if (keyword == "property" && !element_seen)
-      throw ParseError(path, "malformed ply header: 'property' before any 'element'", number);
-  }
-}
-
 }  // namespace
 
 bool is_mesh_file_extension(const std::string& ext) {
@@ -138,7 +119,6 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
   } else if (ext == ".obj") {
     ok = CGAL::IO::read_OBJ(path, points, polygons, np);
   } else {
-    check_ply_property_order(path);
     ok = CGAL::IO::read_PLY(path, points, polygons, np);
   }
   if (!ok || polygons.empty()) {
