@@ -317,8 +317,12 @@ class Reader {
       if (!r->contains("axis")) fail(*r, "missing field " + child(rp, "axis"));
       const Vec3 axis = vec3(r->at("axis"), child(rp, "axis"));
       const double deg = number(*r, rp, "degrees");
-      if (axis.norm() == 0.0) fail(r->at("axis"), child(rp, "axis") + " must not be the zero vector");
-      t = RigidTransform::rotate(axis, deg);
+      if (axis == Vec3::Zero()) fail(r->at("axis"), child(rp, "axis") + " must not be the zero vector");
+      try {
+        t = RigidTransform::rotate(axis, deg);
+      } catch (const kernel::InvalidArgument& e) {
+        fail(*r, rp + ": " + e.what());
+      }
     }
     if (const auto tr = node.find("translate"); tr != node.end())
       t = RigidTransform::translate(vec3(*tr, child(where, "translate"))) * t;

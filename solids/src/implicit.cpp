@@ -173,9 +173,12 @@ RigidTransform::RigidTransform(const Mat3& r, const Vec3& t) : rotation(r), tran
 }
 
 RigidTransform RigidTransform::rotate(const Vec3& axis, double degrees) {
-  if (!axis.allFinite() || !std::isfinite(degrees) || axis.norm() == 0.0)
+  // stableNorm: an axis such as (6, 1, 1e308) or (1e-200, 0, 0) is a direction all the same; the plain norm
+  // overflows or underflows its squares.
+  const double length = axis.allFinite() ? axis.stableNorm() : 0.0;
+  if (!(length > 0.0) || !std::isfinite(length) || !std::isfinite(degrees))
     throw InvalidArgument("rigid transform: rotation axis must be finite and non-zero, angle finite");
-  const Mat3 r = Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()).toRotationMatrix();
+  const Mat3 r = Eigen::AngleAxisd(degrees * kPi / 180.0, axis / length).toRotationMatrix();
   return RigidTransform(r, Vec3::Zero());
 }
 

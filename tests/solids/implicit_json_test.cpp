@@ -159,3 +159,23 @@ TEST_CASE("implicit json: load_implicit_solid reads a file and a missing file is
   CHECK(solid->bounds().hi.x() == Approx(2.5));
   CHECK_THROWS_AS(ffd::io::read_implicit(dir + "/missing.json"), ffd::io::IoError);
 }
+
+TEST_CASE("implicit json: a rotation axis of extreme magnitude is a direction, not an error or a crash",
+          "[solids][implicit][io][fuzz]") {
+  // Found by fuzz_implicit_json: (6, 1, 1e308) overflowed the plain norm; the reader then let the kernel's
+  // InvalidArgument escape instead of a ParseError. The axis is a direction: about z, within rounding.
+  std::ifstream in(std::string(FFD_TEST_DATA_DIR) + "/fuzz-regressions/implicit_huge_axis.json", std::ios::binary);
+  REQUIRE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const ImplicitShape shape = parse_implicit(ss.str(), "implicit_huge_axis.json");
+  const RigidTransform about_z = RigidTransform::rotate(Vec3(0, 0, 1), 30);
+  const auto& prog = shape.program();
+  REQUIRE(prog.size() == 3);
+  CHECK((prog[0].placement.rotation - about_z.rotation).cwiseAbs().maxCoeff() < 1e-15);
+
+  const RigidTransform tiny = RigidTransform::rotate(Vec3(1e-200, 0, 0), 90);
+  CHECK((tiny.rotation - RigidTransform::rotate(Vec3(1, 0, 0), 90).rotation).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK_THROWS_AS(RigidTransform::rotate(Vec3(0, 0, 0), 90), ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(RigidTransform::rotate(Vec3(1, 0, 0), std::nan("")), ffd::kernel::InvalidArgument);
+}
