@@ -1,5 +1,6 @@
 # Mesh solids (CGAL). Appends its library to FFD_SOLIDS_PARTS.
-# CGAL (and its -frounding-math) is confined to the two CGAL translation units (repair/checks, AABB queries);
+# CGAL (and its -frounding-math) is confined to the CGAL translation units (repair/checks, soup triangulation,
+# AABB queries);
 # the quadrature, mass properties and warp refinement are an object library without CGAL's flags.
 add_library(ffd_solids_mesh_math OBJECT
   src/mesh_quadrature.cpp
@@ -17,6 +18,7 @@ set_source_files_properties(src/mesh_mass.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 include(CGAL_TBB_support)
 add_library(ffd_solids_mesh STATIC
   src/mesh_cgal_repair.cpp
+  src/mesh_cgal_triangulate.cpp
   src/mesh_cgal_query.cpp
   $<TARGET_OBJECTS:ffd_solids_mesh_math>
 )

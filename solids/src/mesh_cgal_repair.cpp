@@ -2,6 +2,7 @@
 // (see mesh_repair.hpp and triangle_mesh.hpp). One of the two CGAL translation units of ffd_solids_mesh.
 #include "ffd/solids/mesh_repair.hpp"
 #include "ffd/solids/triangle_mesh.hpp"
+#include "mesh_triangulate.hpp"
 
 #include <Eigen/Geometry>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -13,7 +14,6 @@
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Surface_mesh.h>
 #include <boost/iterator/function_output_iterator.hpp>
 
@@ -262,6 +262,12 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   PMP::internal::split_pinched_polygons_in_polygon_soup(points, polygons, K());
   rep.dropped_degenerate_faces += PMP::internal::remove_invalid_polygons_in_polygon_soup(points, polygons);
   rep.dropped_duplicate_faces = remove_duplicate_polygons(polygons);
+  // Faces of more than three vertices become triangles here, in the soup, where a folded face can be
+  // detected (CGAL's triangulate_faces on the halfedge mesh crashed on one; see mesh_triangulate.hpp).
+  std::string triangulation_problem;
+  rep.triangulated_polygons = detail::triangulate_soup_polygons(points, polygons, triangulation_problem);
+  if (!triangulation_problem.empty()) return fail(MeshRepairStatus::Failed, triangulation_problem);
+  if (rep.triangulated_polygons) rep.dropped_duplicate_faces += remove_duplicate_polygons(polygons);
   rep.removed_isolated_vertices = PMP::remove_isolated_points_in_polygon_soup(points, polygons);
   if (polygons.empty()) return fail(MeshRepairStatus::Empty, "no faces left after removing degenerate ones");
 
@@ -292,16 +298,9 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   }
 
   Mesh mesh;
-  std::size_t big_polygons = 0;
-  for (const auto& p : polygons) big_polygons += p.size() > 3;
   PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
   polygons.clear();
   points.clear();
-  if (big_polygons) {
-    if (!PMP::triangulate_faces(mesh))
-      return fail(MeshRepairStatus::Failed, "could not triangulate a face with more than three vertices");
-    rep.triangulated_polygons = big_polygons;
-  }
 
   // Zero-area triangles (collinear vertices): collapse them away; CGAL's self-intersection test would flag them.
   std::size_t degenerate = 0;

@@ -9,6 +9,7 @@ ffd_add_test(ffd_test_mesh
     ${CMAKE_CURRENT_LIST_DIR}/mesh_edge_cases_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_cli_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_fuzz_regressions_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/mesh_triangulate_test.cpp
   LIBS ffd_io_mesh ffd_io_stack nlohmann_json::nlohmann_json
 )
 # The CLI tests run the built program.

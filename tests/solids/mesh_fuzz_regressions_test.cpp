@@ -68,3 +68,24 @@ TEST_CASE("mesh_fuzz_regressions: the first open findings are refused before CGA
     CHECK(msg.find(expected) != std::string::npos);
   }
 }
+
+TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces that crashed CGAL",
+          "[io][mesh_read][fuzz]") {
+  const std::pair<const char*, const char*> cases[] = {
+      // fuzz_mesh_off: a face colour of 3e125 went through static_cast<int> into CGAL's 149-entry colour map
+      // (UBSan: index -2147483648 out of bounds). The syntax pass checks colours; this file has an earlier one.
+      {"off_colour_index.off", ":15: face 3: colour value '20.5' is out of range (fractions 0 to 1)"},
+      // fuzz_mesh_ply: an int16 'z' made CGAL's PLY reader call through a null pointer.
+      {"ply_int16_coordinate.ply", ":4: vertex property 'z' must be float or double, not an integer type"},
+      // fuzz_mesh_obj: a heptagon with a repeated vertex, flattened onto itself, made CGAL's triangulate_faces
+      // write through an unset halfedge (SEGV). The soup is triangulated before the mesh is built now; this one
+      // is then simply open.
+      {"obj_folded_polygon.obj", "not a closed surface"}};
+  for (const auto& [name, expected] : cases) {
+    const std::string path = kRegressions + name;
+    const std::string msg = parse_error_of(path);
+    INFO(msg);
+    CHECK(msg.find(path) == 0);
+    CHECK(msg.find(expected) != std::string::npos);
+  }
+}
