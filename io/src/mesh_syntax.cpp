@@ -290,13 +290,43 @@ MeshSyntax check_stl(const std::string& path, long long size) {
 
 /// [ST][C][N]OFF: texture coordinates, colours and normals after each vertex's x y z. Sets `values` to the
 /// least number of values a vertex line of that variant holds (x y z, 3 normal, 3 colour, 2 texture).
-bool is_off_header(const std::string& h, std::size_t& values) {
+bool is_off_header(const std::string& h, std::size_t& values, bool& colours, bool& normals, bool& textures) {
   std::string_view v = h;
   values = 3;
-  if (v.substr(0, 2) == "ST") v.remove_prefix(2), values += 2;
-  if (!v.empty() && v[0] == 'C') v.remove_prefix(1), values += 3;
-  if (!v.empty() && v[0] == 'N') v.remove_prefix(1), values += 3;
+  textures = v.substr(0, 2) == "ST";
+  if (textures) v.remove_prefix(2), values += 2;
+  colours = !v.empty() && v[0] == 'C';
+  if (colours) v.remove_prefix(1), values += 3;
+  normals = !v.empty() && v[0] == 'N';
+  if (normals) v.remove_prefix(1), values += 3;
   return v == "OFF";
+}
+
+/// An OFF colour as CGAL's scanner reads it: one value is an index into its colour map, three or four are
+/// RGB(A), integers 0..255 or fractions 0..1. Anything else made it index out of its map or convert an
+/// out-of-range double to an integer (undefined behaviour; found by fuzz_mesh_off). Returns what is wrong,
+/// or an empty string.
+std::string off_colour_problem(const Tokens& t, std::size_t first, std::size_t count) {
+  if (count == 0) return {};
+  if (count == 2 || count > 4)
+    return "a colour has " + std::to_string(count) + " values (1 colour-map index, 3 RGB or 4 RGBA)";
+  double c[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < count; ++i) {
+    if (parse_double(t[first + i], c[i]) != Number::Ok)
+      return "colour value " + quote(t[first + i]) + " is not a finite number";
+  }
+  if (count == 1) {
+    constexpr double kMaxColourIndex = 2147483647.0;
+    if (!(c[0] >= 0.0 && c[0] <= kMaxColourIndex)) return "colour-map index " + quote(t[first]) + " is out of range";
+    return {};
+  }
+  const bool integers = std::floor(c[0]) == c[0] && std::floor(c[1]) == c[1] && std::floor(c[2]) == c[2];
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (integers ? !(c[i] >= 0.0 && c[i] <= 255.0) : !(c[i] >= 0.0 && c[i] <= 1.0))
+      return "colour value " + quote(t[first + i]) + " is out of range (" +
+             (integers ? "integers 0 to 255" : "fractions 0 to 1") + ")";
+  }
+  return {};
 }
 
 void check_off(const std::string& path, long long size) {
@@ -306,7 +336,8 @@ void check_off(const std::string& path, long long size) {
   if (!r.next_tokens(t)) fail("no OFF header (the file holds only comments or blanks)");
   const std::string head(t[0]);
   std::size_t vertex_values = 3;
-  if (!is_off_header(head, vertex_values)) {
+  bool colours = false, normals = false, textures = false;
+  if (!is_off_header(head, vertex_values, colours, normals, textures)) {
     if (head.size() > 3 && head.compare(head.size() - 3, 3, "OFF") == 0)
       fail("unsupported OFF variant " + quote(head) + " (only 3-dimensional OFF, COFF, NOFF, STOFF are read)");
     fail("missing the OFF header: the first line must be 'OFF', found " + quote(head));
@@ -350,6 +381,12 @@ void check_off(const std::string& path, long long size) {
       if (n == Number::NotNumber) fail("vertex " + std::to_string(v) + ": " + quote(t[c]) + " is not a number");
       if (n == Number::NonFinite && c < 3) fail("non-finite coordinate " + quote(t[c]) + " (vertex " + std::to_string(v) + ")");
     }
+    if (colours) {  // x y z, [normal], colour, [texture]
+      const std::size_t first = normals ? 6 : 3;
+      const std::size_t count = t.size() - first - (textures ? 2 : 0);
+      const std::string why = off_colour_problem(t, first, count);
+      if (!why.empty()) fail("vertex " + std::to_string(v) + ": " + why);
+    }
   }
   constexpr std::size_t kMaxColourValues = 4;  // an optional RGB or RGBA colour after a face's indices
   for (long long f = 0; f < nf; ++f) {
@@ -365,6 +402,8 @@ void check_off(const std::string& path, long long size) {
       fail(face + " declares " + std::to_string(k) + " vertices but lists " + std::to_string(t.size() - 1));
     if (static_cast<long long>(t.size()) - 1 - k > static_cast<long long>(kMaxColourValues))
       fail(face + " declares " + std::to_string(k) + " vertices but the line holds " + std::to_string(t.size() - 1) + " values");
+    const std::string why = off_colour_problem(t, static_cast<std::size_t>(k) + 1, t.size() - 1 - static_cast<std::size_t>(k));
+    if (!why.empty()) fail(face + ": " + why);
     for (long long i = 1; i <= k; ++i) {
       long long idx;
       if (!parse_integer(t[i], idx)) fail(face + ": vertex index " + quote(t[i]) + " is not an integer");
@@ -595,6 +634,11 @@ void check_ply(const std::string& path, long long size) {
     const auto it = std::find_if(vertex->properties.begin(), vertex->properties.end(), [&](const PlyProperty& p) { return p.name == c; });
     if (it == vertex->properties.end() || it->list)
       throw ParseError(path, std::string("element 'vertex' has no scalar property '") + c + "'", vertex->line);
+    // CGAL reads coordinates as float or double only (an int16 'z' made it call through a null pointer:
+    // found by fuzz_mesh_ply).
+    if (ply_is_integer(it->type))
+      throw ParseError(path, std::string("vertex property '") + c + "' must be float or double, not an integer type",
+                       vertex->line);
   }
   if (face) {
     const auto it = std::find_if(face->properties.begin(), face->properties.end(), [](const PlyProperty& p) {

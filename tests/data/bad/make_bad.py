@@ -242,6 +242,29 @@ def mesh_cases():
     b = list(o)
     b[10 + 7] = "3 0 1"
     case("off_face_short_line.off", text(b), "mass {file}", [":18: ", "face 7 declares 3 vertices but lists 2"])
+    # Colours (found by fuzz_mesh_off: CGAL indexed its colour map with a negative index and converted
+    # out-of-range doubles to integers).
+    b = list(o)
+    b[10 + 4] = "3 0 1 5 -7"
+    case("off_face_colour_index_negative.off", text(b), "mass {file}", [":15: ", "face 4", "colour-map index '-7' is out of range"])
+    b = list(o)
+    b[10 + 5] = "3 0 5 4 3e125"
+    case("off_face_colour_index_huge.off", text(b), "mass {file}", [":16: ", "face 5", "colour-map index '3e125' is out of range"])
+    b = list(o)
+    b[10 + 6] = "3 2 3 7 255 0"
+    case("off_face_colour_two_values.off", text(b), "mass {file}", [":17: ", "face 6", "a colour has 2 values"])
+    b = list(o)
+    b[10 + 3] = "3 4 6 7 0.5 0.5 20.5"
+    case("off_face_colour_out_of_range.off", text(b), "mass {file}", [":14: ", "face 3", "colour value '20.5' is out of range (fractions 0 to 1)"])
+    coloured = off(header="COFF")
+    for i in range(8):
+        coloured[2 + i] += " 255 0 0"
+    cv = list(coloured)
+    cv[2 + 4] = "0 0 1 255 256 0"
+    case("off_vertex_colour_out_of_range.off", text(cv), "mass {file}", [":7: ", "vertex 4", "colour value '256' is out of range (integers 0 to 255)"])
+    cv = list(coloured)
+    cv[2 + 1] = "1 0 0 255 0 x"
+    case("off_vertex_colour_not_a_number.off", text(cv), "mass {file}", [":4: ", "vertex 1", "'x' is not a number"])
     case("off_open.off", text(off(faces=CUBE_F[:10])), "mass {file}", ["not a closed surface"], category="open")
     # Two cubes sharing the edge (1,1,0)-(1,1,1): four faces on one edge.
     v2 = CUBE_V + [(x + 1, y + 1, z) for x, y, z in CUBE_V]
@@ -316,6 +339,9 @@ def mesh_cases():
     b.insert(4, "element weird 2")
     case("ply_property_before_element.ply", text(["ply", "format ascii 1.0", "property float x"] + p[2:]), "mass {file}",
          [":3: ", "'property' before any 'element'"])
+    # CGAL reads coordinates as float or double only (found by fuzz_mesh_ply: an int16 z crashed it).
+    case("ply_integer_coordinates.ply", text(ply_ascii(vtype="int")), "mass {file}",
+         [":3: ", "vertex property 'x' must be float or double, not an integer type"])
     b = list(p)
     b[5] = "property float w"
     case("ply_no_z.ply", text(b), "mass {file}", [":3: ", "element 'vertex' has no scalar property 'z'"])
