@@ -103,7 +103,10 @@ std::size_t remove_duplicate_polygons(std::vector<Polygon>& polygons) {
   if (removed) {
     std::size_t w = 0;
     for (std::size_t i = 0; i < polygons.size(); ++i)
-      if (!drop[i]) polygons[w++] = std::move(polygons[i]);
+      if (!drop[i]) {
+        if (w != i) polygons[w] = std::move(polygons[i]);  // a self-move would empty the polygon
+        ++w;
+      }
     polygons.resize(w);
   }
   return removed;

@@ -29,12 +29,16 @@ TEST_CASE("mesh_fuzz_regressions: a mesh with no face left after the repair is r
   // Found by fuzz_mesh_stl and fuzz_mesh_obj: nothing was left after the repair (here: every triangle of a
   // flat tetrahedron has zero area; a mangled OBJ), the empty mesh counted as closed and CGAL's
   // orient_to_bound_a_volume read element 0 of its empty per-shell array.
-  for (const char* name : {"collinear_tetrahedron.off", "degenerate_faces.obj"}) {
-    const std::string path = kRegressions + name;
-    const std::string msg = parse_error_of(path);
-    INFO(msg);
-    CHECK(msg.find(path + ": empty mesh: ") == 0);
-  }
+  const std::string path = kRegressions + "collinear_tetrahedron.off";
+  const std::string msg = parse_error_of(path);
+  INFO(msg);
+  CHECK(msg.find(path + ": empty mesh: ") == 0);
+  // The mangled OBJ was empty only because the duplicate-face removal emptied faces (fixed later, see the
+  // duplicate-face case below): what is left of it is an open surface, refused as such.
+  const std::string obj = kRegressions + "degenerate_faces.obj";
+  const std::string obj_msg = parse_error_of(obj);
+  INFO(obj_msg);
+  CHECK(obj_msg.find(obj + ": not a closed surface: ") == 0);
 }
 
 TEST_CASE("mesh_fuzz_regressions: a ply header with a property before any element is refused with its line",
@@ -80,7 +84,11 @@ TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces 
       // fuzz_mesh_obj: a heptagon with a repeated vertex, flattened onto itself, made CGAL's triangulate_faces
       // write through an unset halfedge (SEGV). The soup is triangulated before the mesh is built now; this one
       // is then simply open.
-      {"obj_folded_polygon.obj", "not a closed surface"}};
+      {"obj_folded_polygon.obj", "not a closed surface"},
+      // fuzz_mesh_obj, fuzz_mesh_off: duplicate faces; the compaction after removing them self-moved (emptied)
+      // every polygon before the first duplicate (UBSan: null reference). Both files are simply invalid solids.
+      {"obj_duplicate_faces.obj", "non-manifold edges"},
+      {"off_duplicate_faces.off", "not a closed surface"}};
   for (const auto& [name, expected] : cases) {
     const std::string path = kRegressions + name;
     const std::string msg = parse_error_of(path);

@@ -138,3 +138,31 @@ TEST_CASE("mesh_triangulate: a face folded over itself is triangulated in 3D or 
   CHECK_FALSE(q.ok());
   CHECK_FALSE(q.report.problem.empty());
 }
+
+TEST_CASE("mesh_repair: duplicate faces are dropped without disturbing the faces before them",
+          "[solids][mesh_repair][fuzz]") {
+  // Found by fuzz_mesh_off and fuzz_mesh_obj (UBSan: null reference in the duplicate removal): compacting the
+  // polygon list moved each kept polygon onto itself until the first dropped one, and a self-move empties a
+  // std::vector, so every face before the first duplicate vanished.
+  const std::vector<P2> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (const bool triangles : {false, true}) {
+    PolygonSoup s = prism(square, 1.0);
+    if (triangles) {  // the same cube as twelve triangles
+      std::vector<std::vector<std::size_t>> tris;
+      for (const auto& q : s.polygons) {
+        tris.push_back({q[0], q[1], q[2]});
+        tris.push_back({q[0], q[2], q[3]});
+      }
+      s.polygons = tris;
+    }
+    const std::size_t faces = s.polygons.size();
+    s.polygons.push_back(s.polygons[faces - 1]);  // a same-winding copy of the last face
+    s.polygons.push_back(s.polygons[2]);          // and of a face in the middle
+    const auto r = repair_polygon_soup(s);
+    INFO(r.report.problem);
+    REQUIRE(r.ok());
+    CHECK(r.report.dropped_duplicate_faces == 2);
+    CHECK(std::abs(signed_volume(r.mesh) - 1.0) <= 1e-15);
+    CHECK(r.mesh.triangles.size() == 12);
+  }
+}
