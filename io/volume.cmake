@@ -5,7 +5,7 @@ add_library(ffd_io_implicit STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/implicit_json
 target_link_libraries(ffd_io_implicit PUBLIC ffd_io_core ffd_solids_implicit PRIVATE nlohmann_json::nlohmann_json)
 list(APPEND FFD_IO_PARTS ffd_io_implicit)
 
-add_library(ffd_io_vdb STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/vdb_file.cpp)
+add_library(ffd_io_vdb STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/vdb_file.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/vdb_header.cpp)
 target_link_libraries(ffd_io_vdb PUBLIC ffd_io_core ffd_solids_vdb PRIVATE OpenVDB::openvdb)
 list(APPEND FFD_IO_PARTS ffd_io_vdb)
 

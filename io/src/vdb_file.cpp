@@ -4,6 +4,7 @@
 #include "ffd/io/atomic_file.hpp"
 #include "ffd/io/errors.hpp"
 #include "ffd/solids/vdb_grid.hpp"
+#include "vdb_header.hpp"
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
@@ -36,6 +37,7 @@ std::string describe(const std::vector<VdbGridInfo>& grids) {
 openvdb::io::File open_file(const std::string& path) {
   solids::ensure_openvdb_initialized();
   if (!std::filesystem::exists(path)) throw IoError(path, path + ": cannot read: no such file");
+  detail::check_vdb_structure(path);  // lengths and offsets before OpenVDB allocates by them
   openvdb::io::File file(path);
   try {
     file.open(false);

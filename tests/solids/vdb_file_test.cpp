@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 using ffd::io::ParseError;
 using ffd::kernel::Vec3;
@@ -90,4 +91,58 @@ TEST_CASE("vdb file: a file that is not a VDB and a missing file are refused", "
   CHECK_THROWS_AS(ffd::io::read_vdb(path), ParseError);
   CHECK_THROWS_WITH(ffd::io::read_vdb(path), Catch::Contains(path));
   CHECK_THROWS_AS(ffd::io::read_vdb(tmp_dir() + "/missing.vdb"), ffd::io::IoError);
+}
+
+TEST_CASE("vdb file: a damaged length, count or offset in the container is refused before OpenVDB allocates by it",
+          "[solids][vdb][io][reliability]") {
+  // A flipped byte in a metadata or name length made OpenVDB allocate and copy gigabytes for minutes; a zeroed
+  // version byte made it misread the file as an older layout. Every single-byte damage to the container part of
+  // a file (header, file metadata, grid descriptor, grid metadata: the first bytes) must now give either a grid
+  // or a ParseError naming the file.
+  const std::string good = tmp_dir() + "/container.vdb";
+  const std::string bad = tmp_dir() + "/container_damaged.vdb";
+  ffd::solids::ensure_openvdb_initialized();
+  auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0, 0, 0), 0.25f);
+  grid->setName("ball");
+  ffd::io::write_vdb(good, *ffd::solids::make_vdb_solid(grid));
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(bytes.size() > 600);
+
+  std::size_t refused = 0, read = 0;
+  for (std::size_t at = 0; at < 600; ++at) {
+    for (const unsigned char v : {0x00, 0xff}) {
+      if (static_cast<unsigned char>(bytes[at]) == v) continue;
+      std::string damaged = bytes;
+      damaged[at] = static_cast<char>(v);
+      {
+        std::ofstream out(bad, std::ios::binary | std::ios::trunc);
+        out << damaged;
+      }
+      try {
+        (void)ffd::io::read_vdb(bad);
+        ++read;
+      } catch (const ParseError& e) {
+        INFO("byte " << at << " set to " << int(v) << ": " << e.what());
+        CHECK(std::string(e.what()).find(bad) == 0);
+        ++refused;
+      }
+    }
+  }
+  INFO(refused << " refused, " << read << " read");
+  CHECK(refused > 100);
+
+  // The three kinds the structural check itself names.
+  auto damage = [&](std::size_t at, unsigned char v) {
+    std::string d = bytes;
+    d[at] = static_cast<char>(v);
+    std::ofstream out(bad, std::ios::binary | std::ios::trunc);
+    out << d;
+  };
+  damage(8, 0x00);  // file format version 224 -> 0
+  CHECK_THROWS_WITH(ffd::io::read_vdb(bad), Catch::Contains("file format version 0 at byte 8"));
+  damage(60, 0xff);  // file metadata count
+  CHECK_THROWS_WITH(ffd::io::read_vdb(bad), Catch::Contains("file metadata at byte 57 declares"));
+  damage(68, 0xff);  // the grid name's length
+  CHECK_THROWS_WITH(ffd::io::read_vdb(bad), Catch::Contains("grid 0 name at byte 65 declares 4278190084 bytes"));
 }
