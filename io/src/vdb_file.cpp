@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <new>
 
 namespace ffd::io {
 namespace {
@@ -122,6 +123,11 @@ std::unique_ptr<solids::VdbSolid> read_vdb(const std::string& path, const std::s
     }
   } catch (const openvdb::Exception& e) {
     throw ParseError(path, std::string("cannot read the level set: the file is truncated or corrupt (") + e.what() + ")");
+  } catch (const std::bad_alloc&) {
+    // A damaged node count or buffer size in the tree data makes OpenVDB ask for absurd amounts (seen by
+    // damaging single bytes of a 80 kB file); a genuine file too large for the machine lands here too.
+    throw ParseError(path, "cannot read the level set: it asks for more memory than is available (the tree data is "
+                           "corrupt, or the file is too large for this machine)");
   }
 }
 

@@ -145,4 +145,13 @@ TEST_CASE("vdb file: a damaged length, count or offset in the container is refus
   CHECK_THROWS_WITH(ffd::io::read_vdb(bad), Catch::Contains("file metadata at byte 57 declares"));
   damage(68, 0xff);  // the grid name's length
   CHECK_THROWS_WITH(ffd::io::read_vdb(bad), Catch::Contains("grid 0 name at byte 65 declares 4278190084 bytes"));
+#if !defined(__SANITIZE_ADDRESS__)  // ASan aborts on an absurd allocation instead of throwing std::bad_alloc
+  // Inside the tree data (not checked structurally): this byte makes OpenVDB ask for an absurd allocation.
+  damage(57438, 0x55);
+  try {
+    (void)ffd::io::read_vdb(bad);
+  } catch (const ParseError& e) {
+    CHECK(std::string(e.what()).find(bad) == 0);
+  }
+#endif
 }
