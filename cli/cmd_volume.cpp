@@ -26,6 +26,8 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <iomanip>
+#include <sstream>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -160,10 +162,13 @@ void run_convert(const ConvertArgs& a) {
   if (oe == ".vdb") {
     io::write_vdb(a.out, *ls);
     const solids::MassProperties mp = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions());
-    std::cout << a.out << ": level set, voxel " << format_double(ls->voxel_size()) << ", half width "
-              << format_double(ls->half_width_voxels()) << " voxels, " << ls->active_voxels() << " active voxels, volume "
-              << format_double(mp.volume) << " (+-" << format_double(mp.error_estimate * 100) << "%), "
-              << format_double(secs) << " s\n";
+    // The half width is a float ratio (background / voxel size): 6 digits, not 3.0000001192092896.
+    std::ostringstream line;
+    line << a.out << ": level set, voxel " << format_double(ls->voxel_size()) << ", half width "
+         << std::setprecision(6) << ls->half_width_voxels() << " voxels, " << ls->active_voxels()
+         << " active voxels, volume " << format_double(mp.volume) << " (+-" << std::setprecision(3)
+         << mp.error_estimate * 100 << "%), " << secs << " s\n";
+    std::cout << line.str();
     return;
   }
   const solids::TriangleMesh mesh = checked_mesh(*ls, a.in);
