@@ -8,8 +8,8 @@
 # Prints per target: runs, CPU seconds, coverage (cov = edges, ft = features), findings. Exit 1 on any finding.
 # Environment: FFD_FUZZ_BUILD (build dir), FFD_JOBS (build parallelism), FFD_FUZZ_RSS_MB (default 2048),
 # FFD_FUZZ_TIMEOUT (seconds per input, default 10), FFD_FUZZ_PARALLEL (targets run at once, default 1),
-# FFD_FUZZ_DETERMINISTIC=1 (CI: a fixed seed and a fixed number of runs per target, still capped by the time,
-# so a clean tree gives the same verdict every time; new findings come from the longer time-based runs),
+# FFD_FUZZ_DETERMINISTIC=1 (CI: a fixed seed and a fixed number of runs per target, still capped by the time;
+# not bit-reproducible, since the coverage feedback varies with addresses and timing),
 # CC/CXX (default clang-14/clang++-14).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -40,9 +40,9 @@ t1=$(date +%s)
 (cd build-asan && ASAN_OPTIONS=$asan_options LSAN_OPTIONS=$lsan_options UBSAN_OPTIONS=$ubsan_options ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 \
   ${tests:+-R "$tests"} ${exclude:+-E "$exclude"})
 t2=$(date +%s)
-# On a dedicated CI machine the targets run side by side, one per core.
-# Deterministic (fixed seed and run count) so the verdict depends on the tree, not on luck; the longer
-# time-based run of docs/reliability.md is where new findings come from.
+# On a dedicated CI machine the targets run side by side, one per core. A fixed seed and run count bound the
+# work, but the run is not bit-reproducible (libFuzzer's coverage feedback varies with addresses and timing):
+# it is a short fuzzing run and can find a new bug on an unchanged tree (docs/reliability.md).
 FFD_FUZZ_DETERMINISTIC=${FFD_FUZZ_DETERMINISTIC-1} FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} \
   scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-60}"
 t3=$(date +%s)

@@ -124,7 +124,8 @@ class Walker {
   }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw ParseError(path_, "corrupt VDB file: " + what + " (the file has " + std::to_string(size_) + " bytes)");
+    throw ParseError(path_, "corrupt VDB file: " + what + " (the file has " + std::to_string(size_) +
+                                " bytes: truncated or damaged)");
   }
 
  private:

@@ -550,7 +550,9 @@ def vdb_cases():
     case("vdb_vec3_grid.vdb", None, "mass {file}", ["no float level-set grid", "vec3s"], generated="vec3_grid")
     case("vdb_fog_named.vdb", None, "convert {file} {out}.stl --grid density", ["grid 'density' is a fog volume, not a level set"],
          generated="fog_volume")
-    case("vdb_truncated.vdb", None, "mass {file}", ["cannot read the level set", "truncated or corrupt"], generated="truncated_level_set")
+    # The structural check (io/src/vdb_header.cpp) sees that the grid's stream positions pass the end.
+    case("vdb_truncated.vdb", None, "mass {file}", ["corrupt VDB file: grid 0", "past the end", "truncated or damaged"],
+         generated="truncated_level_set")
 
 
 def guard_cases():
