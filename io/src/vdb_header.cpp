@@ -86,8 +86,8 @@ class Walker {
   }
   /// io::DelayedLoadMetadata's value (OpenVDB parses it itself, sizing buffers by its counts): uint32 count;
   /// a mask block (uint32 bytes: blosc data of count int8, or 0 and count raw bytes); a compressed-size block
-  /// (uint32 bytes: 0xffffffff for none, blosc data of count int64, or 0 and count*8 raw bytes). A damaged
-  /// count made OpenVDB decompress past its buffer ("malloc(): corrupted top size").
+  /// (uint32 bytes: 0xffffffff for none, blosc data of count int64, or 0 and count*8 raw bytes). OpenVDB
+  /// sizes its buffers by the count and by the blosc headers: a damaged byte here gave std::bad_alloc.
   void delayed_load(const std::string& entry, std::uint32_t n) {
     if (n == 0) return;
     const std::uint64_t end = at_ + n;
@@ -113,8 +113,8 @@ class Walker {
       in_.read(reinterpret_cast<char*>(header), sizeof(header));
       if (!in_) bad("cannot read a compressed block header");
       // blosc header: version bytes, then uncompressed size, block size and compressed size (little endian).
-      // OpenVDB pads short buffers before compressing them (to 128 bytes), so the uncompressed size may exceed
-      // the table's by that much; OpenVDB reserves by it.
+      // OpenVDB pads short buffers before compressing them (a 64-byte table is stored as 128 bytes), so the
+      // uncompressed size may exceed the table's by that much.
       constexpr std::uint64_t kBloscPadBytes = 128;
       if (header[3] != bytes || header[1] < expected || header[1] > expected + kBloscPadBytes)
         bad("a compressed block holds " + std::to_string(header[1]) + " bytes in " + std::to_string(header[3]) +
