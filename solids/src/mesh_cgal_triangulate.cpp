@@ -1,6 +1,8 @@
 // Triangulation of soup polygons (see mesh_triangulate.hpp). A CGAL translation unit of ffd_solids_mesh.
 #include "mesh_triangulate.hpp"
 
+#include "ffd/solids/mesh_repair.hpp"
+
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
@@ -10,7 +12,6 @@
 #include <array>
 #include <cmath>
 #include <queue>
-#include <sstream>
 
 namespace ffd::solids::detail {
 namespace {
@@ -21,12 +22,7 @@ using Point2 = K::Point_2;
 using Polygon = std::vector<std::size_t>;
 using Triangle = std::array<std::size_t, 3>;  // local indices into the polygon
 
-std::string format(const Point& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
-  return s.str();
-}
+std::string format(const Point& p) { return format_point(kernel::Vec3(p.x(), p.y(), p.z())); }
 
 /// The quadrilateral's diagonal as CGAL's triangulate_faces chooses it: the one whose two triangles' normals
 /// have the larger dot product (favours planar, well-shaped halves; a fold gives a negative product).

@@ -22,6 +22,18 @@ std::string parse_error_of(const std::string& path) {
   return "";
 }
 
+/// Each regression file is refused with a message that starts with its path and contains `expected`.
+template <std::size_t N>
+void check_refused(const std::pair<const char*, const char*> (&cases)[N]) {
+  for (const auto& [name, expected] : cases) {
+    const std::string path = kRegressions + name;
+    const std::string msg = parse_error_of(path);
+    INFO(msg);
+    CHECK(msg.find(path) == 0);
+    CHECK(msg.find(expected) != std::string::npos);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("mesh_fuzz_regressions: a mesh with no face left after the repair is refused as empty",
@@ -64,13 +76,7 @@ TEST_CASE("mesh_fuzz_regressions: the first open findings are refused before CGA
       // fuzz_mesh_off (deterministic CI run): an STOFF vertex line without its texture pair made CGAL's scanner
       // read out of bounds (ASan SEGV in File_scanner_OFF::scan_texture).
       {"stoff_missing_texture.off", ":2: vertex 0 has 3 values, but a STOFF vertex has 5"}};
-  for (const auto& [name, expected] : cases) {
-    const std::string path = kRegressions + name;
-    const std::string msg = parse_error_of(path);
-    INFO(msg);
-    CHECK(msg.find(path) == 0);
-    CHECK(msg.find(expected) != std::string::npos);
-  }
+  check_refused(cases);
 }
 
 TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces that crashed CGAL",
@@ -89,11 +95,5 @@ TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces 
       // every polygon before the first duplicate (UBSan: null reference). Both files are simply invalid solids.
       {"obj_duplicate_faces.obj", "non-manifold edges"},
       {"off_duplicate_faces.off", "not a closed surface"}};
-  for (const auto& [name, expected] : cases) {
-    const std::string path = kRegressions + name;
-    const std::string msg = parse_error_of(path);
-    INFO(msg);
-    CHECK(msg.find(path) == 0);
-    CHECK(msg.find(expected) != std::string::npos);
-  }
+  check_refused(cases);
 }
