@@ -10,6 +10,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -30,6 +31,15 @@ constexpr long long kStlHeaderBytes = 84;
 constexpr long long kStlTriangleBytes = 50;
 // Bytes of an STL file inspected to tell ASCII from binary (a binary header may also start with "solid").
 constexpr std::size_t kStlProbeBytes = 512;
+
+/// A value read from the file, for a message: exact when it is an integer a long long holds, else %.6g (casting
+/// 1e70 to an integer is undefined behaviour).
+std::string number_text(double v) {
+  if (std::abs(v) < 9e15 && v == std::floor(v)) return std::to_string(static_cast<long long>(v));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 std::string quote(std::string_view s) {
   constexpr std::size_t kShown = 40;  // keep a garbage token from making the one-line message huge
@@ -686,13 +696,18 @@ void check_ply(const std::string& path, long long size) {
           }
           double k;
           if (!br.read(p.count_type, k)) throw ParseError(path, "data ends inside " + where + " (truncated file)");
-          if (k < 0) throw ParseError(path, where + ": negative list length " + std::to_string(static_cast<long long>(k)));
+          if (k < 0) throw ParseError(path, where + ": negative list length " + number_text(k));
+          if (k != std::floor(k)) throw ParseError(path, where + ": list length " + number_text(k) + " is not an integer");
+          // Every item takes at least a byte: a longer list cannot be in the file (and is no long long).
+          if (k > static_cast<double>(size))
+            throw ParseError(path, where + ": a list of " + number_text(k) + " items, longer than the file (" +
+                                       std::to_string(size) + " bytes)");
           if (is_indices(e, p) && k < 3)
-            throw ParseError(path, where + " has " + std::to_string(static_cast<long long>(k)) + " vertices (at least 3 needed)");
+            throw ParseError(path, where + " has " + number_text(k) + " vertices (at least 3 needed)");
           for (long long j = 0; j < static_cast<long long>(k); ++j) {
             if (!br.read(p.type, v)) throw ParseError(path, "data ends inside " + where + " (truncated file)");
             if (is_indices(e, p) && (v < 0 || v >= static_cast<double>(nv)))
-              throw ParseError(path, where + ": vertex index " + std::to_string(static_cast<long long>(v)) +
+              throw ParseError(path, where + ": vertex index " + number_text(v) +
                                          " is out of range (the file has " + count_text(nv, "vertex", "vertices") + ")");
           }
         }
@@ -741,11 +756,15 @@ void check_ply(const std::string& path, long long size) {
         }
         const double k = value(p.count_type, "the length of");
         if (k < 0) fail(where + ": negative list length");
+        // Bounded by what the line holds before any cast (a length of 1e70 is not a long long).
+        if (k > static_cast<double>(t.size() - pos))
+          fail(where + ": a list of " + quote(t[pos - 1]) + " items, but the line holds only " +
+               std::to_string(t.size() - pos) + " more values");
         if (is_indices(e, p) && k < 3) fail(where + " has " + std::to_string(static_cast<long long>(k)) + " vertices (at least 3 needed)");
         for (long long j = 0; j < static_cast<long long>(k); ++j) {
           const double v = value(p.type, "an item of");
           if (is_indices(e, p) && (v < 0 || v >= static_cast<double>(nv)))
-            fail(where + ": vertex index " + std::to_string(static_cast<long long>(v)) + " is out of range (the file has " +
+            fail(where + ": vertex index " + number_text(v) + " is out of range (the file has " +
                  count_text(nv, "vertex", "vertices") + ")");
         }
       }

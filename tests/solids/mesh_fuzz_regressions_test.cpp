@@ -94,6 +94,9 @@ TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces 
       // fuzz_mesh_obj, fuzz_mesh_off: duplicate faces; the compaction after removing them self-moved (emptied)
       // every polygon before the first duplicate (UBSan: null reference). Both files are simply invalid solids.
       {"obj_duplicate_faces.obj", "non-manifold edges"},
-      {"off_duplicate_faces.off", "not a closed surface"}};
+      {"off_duplicate_faces.off", "not a closed surface"},
+      // fuzz_mesh_ply (the 600-second round): the out-of-range index 2.2e70 was cast to long long for the message
+      // (UBSan: float-cast-overflow in our syntax pass); list lengths are bounded by the line or file first now.
+      {"ply_huge_index.ply", ":21: face 1: vertex index 2.22222e+70 is out of range (the file has 8 vertices)"}};
   check_refused(cases);
 }
