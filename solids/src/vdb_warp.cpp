@@ -4,14 +4,15 @@
 //    y ± |J_leaf| (h/2, h/2, h/2) with J at the leaf centre (|J| entrywise, widened a little for J's variation
 //    over the leaf); the target voxels whose centres lie in a box are marked, so the union has no holes however
 //    much the map stretches. Where it compresses (sigma_min < 1) the image of the source band is thinner than
-//    a full band, and so is the output's band there (no value beyond the source band is known; reported as
-//    min_stretch). Nothing ever scans a dense box.
+//    a full band (no value beyond the source band is known; min_stretch); step 3 grows it back. Nothing ever
+//    scans a dense box.
 // 2. Values: for each marked voxel y, x = F^-1(y) (batched stack.inverse per leaf) and psi(y) = phi(x) from
 //    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
 //    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
 //    target grid, and the signs of everything off the band are flood-filled.
 // 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w first-order Eikonal iterations, then
-//    trimming to the band; the default: it keeps the zero crossing where the resampling put it) or
+//    trimming to the band; the default: it keeps the zero crossing where the resampling put it; where the map
+//    compressed the band, it is then grown back to the full width by first-order Eikonal layers) or
 //    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
 //    surface is inscribed, which costs volume, and it is several times slower).
 #include "ffd/solids/vdb_grid.hpp"
@@ -32,6 +33,8 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -53,6 +56,97 @@ struct Stretch {
 };
 
 bool report(const ProgressFn& progress, double f) { return !progress || progress(f); }
+
+/// First-order Eikonal update of a voxel from the smallest |value| of its active neighbours along each axis
+/// (m, any order; infinity where an axis has none), as in fast marching: the d >= every m used solving
+/// sum_a (d - m_a)^2 = h^2.
+double eikonal_update(std::array<double, 3> m, double h) {
+  std::sort(m.begin(), m.end());
+  double d = m[0] + h;
+  if (d > m[1]) {
+    d = 0.5 * (m[0] + m[1] + std::sqrt(std::max(0.0, 2 * h * h - (m[0] - m[1]) * (m[0] - m[1]))));
+    if (d > m[2]) {
+      const double s = m[0] + m[1] + m[2];
+      const double q = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+      d = (s + std::sqrt(std::max(0.0, s * s - 3 * (q - h * h)))) / 3;
+    }
+  }
+  return d;
+}
+
+/// Where the map compresses (singular value sigma < 1), the image of the source's band is only about
+/// sigma * w voxels wide, and no value beyond the source band is known there. This grows such a band back to
+/// the grid's half width (its background): from every active voxel well inside the band that has an inactive face
+/// neighbour, the neighbours are activated layer by layer with first-order Eikonal distances (their signs are
+/// the flood-filled inactive values'), until a layer would reach the background. Where the band already has its
+/// width, the candidates' distances reach the background and nothing is added. Returns the voxels added.
+std::size_t restore_band_width(FloatGrid& grid) {
+  FloatTree& tree = grid.tree();
+  const double bg = grid.background();
+  const double h = grid.voxelSize()[0];
+  const double frontier_limit = bg - 0.5 * h;
+  static const Coord kFace[6] = {Coord(-1, 0, 0), Coord(1, 0, 0), Coord(0, -1, 0),
+                                 Coord(0, 1, 0),  Coord(0, 0, -1), Coord(0, 0, 1)};
+  std::vector<Coord> frontier;
+  {
+    openvdb::tree::LeafManager<const FloatTree> leaves(tree);
+    tbb::combinable<std::vector<Coord>> found;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount(), 8), [&](const auto& r) {
+      openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+      std::vector<Coord>& out = found.local();
+      for (std::size_t l = r.begin(); l != r.end(); ++l) {
+        for (auto it = leaves.leaf(l).cbeginValueOn(); it; ++it) {
+          if (std::abs(*it) >= frontier_limit) continue;
+          const Coord c = it.getCoord();
+          for (const Coord& f : kFace) {
+            if (!acc.isValueOn(c + f)) {
+              out.push_back(c);
+              break;
+            }
+          }
+        }
+      }
+    });
+    found.combine_each([&](const std::vector<Coord>& v) { frontier.insert(frontier.end(), v.begin(), v.end()); });
+  }
+  std::size_t added = 0;
+  const int max_layers = static_cast<int>(std::ceil(bg / h)) + 1;
+  for (int layer = 0; layer < max_layers && !frontier.empty(); ++layer) {
+    std::vector<Coord> candidates;
+    {
+      openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+      for (const Coord& c : frontier)
+        for (const Coord& f : kFace)
+          if (!acc.isValueOn(c + f)) candidates.push_back(c + f);
+    }
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    std::vector<float> values(candidates.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 256), [&](const auto& r) {
+      openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const Coord c = candidates[i];
+        std::array<double, 3> m;
+        m.fill(std::numeric_limits<double>::infinity());
+        for (int f = 0; f < 6; ++f) {
+          float v;
+          if (acc.probeValue(c + kFace[f], v)) m[f / 2] = std::min(m[f / 2], double(std::abs(v)));
+        }
+        const double d = eikonal_update(m, h);
+        values[i] = d < bg ? static_cast<float>(acc.getValue(c) < 0 ? -d : d) : std::numeric_limits<float>::quiet_NaN();
+      }
+    });
+    frontier.clear();
+    openvdb::tree::ValueAccessor<FloatTree> acc(tree);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (std::isnan(values[i])) continue;
+      acc.setValueOn(candidates[i], values[i]);
+      ++added;
+      if (std::abs(values[i]) < frontier_limit) frontier.push_back(candidates[i]);
+    }
+  }
+  return added;
+}
 
 }  // namespace
 
@@ -202,12 +296,14 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   result.inverse_failures = failures;
   {
     // grad psi = J^-T grad phi; it is taken by central differences of psi on the target grid itself (O(h^2),
-    // and no Jacobian per voxel). Only voxels whose six neighbours are inside the band are rescaled; results go
-    // to an auxiliary buffer (initialised as a copy by the LeafManager) so every difference reads the unscaled
-    // values. Neighbours inside the leaf are read from its buffer directly, the others through an accessor.
+    // and no Jacobian per voxel), one-sided along an axis where one neighbour is off the band (the band's edge,
+    // which is where the map compressed it: left unscaled, those values would be distances stretched by
+    // 1 / sigma); a voxel with neither neighbour along some axis in the band keeps its value. Results go to an
+    // auxiliary buffer (initialised as a copy by the LeafManager) so every difference reads the unscaled values.
+    // Neighbours inside the leaf are read from its buffer directly, the others through an accessor.
     openvdb::tree::LeafManager<FloatTree> lm(target->tree(), 1);
     const FloatTree& tt = target->tree();
-    const Mat3 At = map.A.transpose() * 0.5;  // central difference: (psi(+1) - psi(-1)) / 2 per index unit
+    const Mat3 At = map.A.transpose();  // index-space differences -> world gradient
     using Leaf = FloatTree::LeafNodeType;
     constexpr int kDim = static_cast<int>(Leaf::DIM);
     constexpr int kStride[3] = {kDim * kDim, kDim, 1};  // LeafNode offset = (x * DIM + y) * DIM + z
@@ -221,27 +317,38 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
           const openvdb::Index pos = it.pos();
           const int ijk[3] = {int(pos >> (2 * Leaf::LOG2DIM)), int((pos >> Leaf::LOG2DIM) & (kDim - 1)),
                               int(pos & (kDim - 1))};
-          float n[6];
-          bool inside_band = true;
-          for (int a = 0; a < 3 && inside_band; ++a) {
+          const float v = data[pos];
+          Vec3 diff;
+          bool known = true;
+          for (int a = 0; a < 3 && known; ++a) {
+            float n[2];
             for (int side = 0; side < 2; ++side) {
               const int step = side == 0 ? -1 : 1;
               const int q = ijk[a] + step;
               if (q >= 0 && q < kDim) {
-                n[2 * a + side] = data[pos + step * kStride[a]];
+                n[side] = data[pos + step * kStride[a]];
               } else {
                 Coord c = leaf.offsetToGlobalCoord(pos);
                 c[a] += step;
-                n[2 * a + side] = acc.getValue(c);
+                n[side] = acc.getValue(c);
               }
             }
-            inside_band = std::abs(n[2 * a]) < background && std::abs(n[2 * a + 1]) < background;
+            const bool lo = std::abs(n[0]) < background, hi = std::abs(n[1]) < background;
+            if (lo && hi) {
+              diff[a] = 0.5 * (double(n[1]) - n[0]);
+            } else if (hi) {
+              diff[a] = double(n[1]) - v;
+            } else if (lo) {
+              diff[a] = double(v) - n[0];
+            } else {
+              known = false;
+            }
           }
-          if (!inside_band) continue;
-          const double gn = (At * Vec3(n[1] - n[0], n[3] - n[2], n[5] - n[4])).norm();
+          if (!known) continue;
+          const double gn = (At * diff).norm();
           constexpr double kFlat = 1e-3;  // |grad| of a distance field is ~1; below this the rescale is noise
           if (gn > kFlat)
-            out[pos] = static_cast<float>(std::clamp(data[pos] / gn, -double(background), double(background)));
+            out[pos] = static_cast<float>(std::clamp(v / gn, -double(background), double(background)));
         }
       }
     });
@@ -265,6 +372,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
                                                          : static_cast<int>(std::ceil(w)));
     tracker.normalize();
     tracker.prune();
+    if (stretch.lo < 1.0) result.band_restored_voxels = restore_band_width(*target);
     out = target;
   }
   out->setGridClass(openvdb::GRID_LEVEL_SET);

@@ -153,6 +153,45 @@ TEST_CASE("vdb: the warped grid is a narrow-band distance field whose zero set i
   CHECK(grad_sum / grad_n < kGradMean);
 }
 
+TEST_CASE("vdb: where the map compresses, the warped band keeps the source's full width", "[solids][vdb]") {
+  // A sphere squashed to half its height: at the poles the image of the source band is half a band wide.
+  const double h = kRadius / 30;
+  const auto ls = sphere_level_set(h);
+  const Mat3 A = Vec3(1.0, 1.0, 0.5).asDiagonal();
+  const DeformationStack stack = affine_stack(A, Vec3::Zero());
+  const VdbWarpResult w = warp_level_set(*ls, stack);
+  REQUIRE(w.solid);
+  CHECK(w.min_stretch == Approx(0.5));
+  CHECK(w.band_restored_voxels > 0);
+  const openvdb::FloatGrid& g = vdb_grid(*w.solid);
+  const double width = ls->half_width_voxels();
+  CHECK(w.solid->half_width_voxels() == Approx(width));
+
+  // A band of half width w voxels around a surface of area S holds about 2 w S / h^2 voxels; the source sphere
+  // gives the discrete factor, the oblate spheroid (a = 1, c = 1/2) the area.
+  const double e = std::sqrt(1.0 - 0.25);
+  const double spheroid_area = 2 * kPi * (1.0 + (1.0 - e * e) / e * std::atanh(e));
+  const double sphere_area = 4 * kPi;
+  const double factor = double(ls->active_voxels()) / (2 * width * sphere_area / (h * h));
+  const double expected = factor * 2 * width * spheroid_area / (h * h);
+  const double ratio = double(w.target_active_voxels) / expected;
+  INFO("active " << w.target_active_voxels << ", expected " << expected << ", restored " << w.band_restored_voxels);
+  CHECK(ratio > 0.97);  // without the restoration: about 0.75 (the poles' band is half as wide)
+  CHECK(ratio < 1.05);
+
+  // Along the axis through the top pole every voxel out to w - 1 voxels is in the band, with its distance.
+  auto acc = g.getConstAccessor();
+  const Vec3 pole = A * (kCentre + Vec3(0, 0, kRadius));
+  const openvdb::Coord top(static_cast<int>(std::lround(pole.x() / h)), static_cast<int>(std::lround(pole.y() / h)),
+                           static_cast<int>(std::lround(pole.z() / h)));
+  for (int k = -static_cast<int>(width) + 1; k <= static_cast<int>(width) - 1; ++k) {
+    const openvdb::Coord c = top.offsetBy(0, 0, k);
+    INFO("voxel " << k << " from the pole");
+    CHECK(acc.isValueOn(c));
+    CHECK(acc.getValue(c) == Approx(c.z() * h - pole.z()).margin(0.3 * h));
+  }
+}
+
 TEST_CASE("vdb: implicit, VDB, warped VDB and mesh agree under one random tricubic stack", "[solids][vdb][agreement]") {
   const double h = kRadius / 40;
   const ImplicitSolid imp(ImplicitShape::sphere(kRadius).placed(RigidTransform::translate(kCentre)));
@@ -202,6 +241,69 @@ TEST_CASE("vdb: implicit, VDB, warped VDB and mesh agree under one random tricub
   const double deficit = std::abs(mesh.volume() - v0) / v0;
   constexpr double kDeficitScaling = 2.0;  // the deficit is not spread evenly where det J varies
   CHECK(std::abs(mm.volume - mi.volume) <= (kDeficitScaling * deficit + mm.error_estimate + mi.error_estimate) * mi.volume);
+}
+
+TEST_CASE("vdb: implicit and VDB agree just outside the two-voxel band, for a non-convex CSG solid and several stacks",
+          "[solids][vdb][agreement]") {
+  // Uniform points in a box are mostly far from the surface, where nothing can disagree; here every point lies
+  // 2 to 6 voxels from the deformed surface (measured exactly, through the implicit's inverse).
+  const double h = kRadius / 40;
+  const ImplicitShape ball = ImplicitShape::sphere(kRadius).placed(RigidTransform::translate(kCentre));
+  const ImplicitShape bite = ImplicitShape::sphere(0.6).placed(RigidTransform::translate(kCentre + Vec3(0.75, 0.2, 0)));
+  const ImplicitShape shapes[2] = {ball, ImplicitShape::combine(CsgOperation::Difference, {ball, bite})};
+  for (int s = 0; s < 2; ++s) {
+    const ImplicitSolid imp(shapes[s]);
+    LevelSetOptions lo;
+    lo.voxel_size = h;
+    const auto ls = implicit_to_level_set(imp.function(), lo);
+    for (const std::uint64_t seed : {21u, 22u, 23u}) {
+      const DeformationStack stack = random_tricubic_stack(seed);
+      const VdbWarpResult w = warp_level_set(*ls, stack);
+      INFO("shape " << (s == 0 ? "sphere" : "sphere minus sphere") << ", stack seed " << seed);
+      CHECK(w.inverse_failures == 0);
+
+      // Source points within 8 voxels of the surface (rejection from the box), mapped forward, kept when their
+      // deformed distance is 2 to 6 voxels.
+      ffd::test::Rng rng(seed * 7 + s);
+      const Box3 b = imp.bounds();
+      std::vector<double> pts;
+      std::vector<PointClass> truth;
+      while (pts.size() < 3 * 10000) {
+        Vec3 x;
+        for (int a = 0; a < 3; ++a) x[a] = ffd::test::uniform(rng, b.lo[a] - 10 * h, b.hi[a] + 10 * h);
+        if (std::abs(imp.function().value(x)) > 8 * h) continue;
+        const Vec3 y = stack.map(x);
+        const double d = imp.deformed_distance(stack, y);
+        if (std::abs(d) <= 2 * h || std::abs(d) > 6 * h) continue;
+        pts.insert(pts.end(), {y.x(), y.y(), y.z()});
+        truth.push_back(d < 0 ? PointClass::Inside : PointClass::Outside);
+      }
+      const std::size_t n = truth.size();
+      std::vector<PointClass> ci(n), cv(n), cw(n);
+      imp.classify_deformed(stack, pts.data(), n, 0.0, ci.data());
+      ls->classify_deformed(stack, pts.data(), n, 0.0, cv.data());
+      w.solid->classify(pts.data(), n, 0.0, cw.data());
+      std::size_t agree_i = 0, agree_v = 0, agree_w = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        agree_i += ci[i] == truth[i];
+        agree_v += cv[i] == truth[i];
+        agree_w += cw[i] == truth[i];
+      }
+      CHECK(agree_i == n);  // the implicit path is the truth's own classification
+      constexpr double kAgreement = 0.999;  // issue 4: >= 99.9% outside the two-voxel band
+      CHECK(double(agree_v) / n >= kAgreement);
+      CHECK(double(agree_w) / n >= kAgreement);
+
+      // The reference volume to 1e-5 (the level sets' estimates are ~1e-4 at this voxel size).
+      ImplicitQuadratureOptions qo;
+      qo.relative_tolerance = 1e-5;
+      const MassProperties mi = ImplicitSolid(shapes[s], qo).mass_properties(stack, MassOptions());
+      const MassProperties mv = ls->mass_properties(stack, MassOptions());
+      const MassProperties mw = w.solid->mass_properties(DeformationStack(), MassOptions());
+      CHECK(std::abs(mv.volume - mi.volume) <= (mv.error_estimate + mi.error_estimate) * mi.volume);
+      CHECK(std::abs(mw.volume - mi.volume) <= (mw.error_estimate + mi.error_estimate) * mi.volume);
+    }
+  }
 }
 
 TEST_CASE("vdb: identity warp reproduces the level set", "[solids][vdb]") {

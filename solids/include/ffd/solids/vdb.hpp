@@ -62,6 +62,9 @@ class VdbSolid final : public Solid {
   MassProperties mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const override;
   /// Centres of active voxels with |phi| <= one voxel (the surface, to within a voxel).
   std::vector<Vec3> hull_samples() const override;
+  /// hull_samples() with radius sqrt(3)/2 voxels: the nearest voxel centre to a zero-crossing point is that
+  /// close, so its |phi| is at most that (phi a distance) and it is a sample.
+  HullCover hull_cover() const override;
 
  private:
   std::shared_ptr<const detail::VdbGridHolder> grid_;
@@ -104,6 +107,9 @@ struct VdbWarpResult {
   int dilation_voxels = 0;
   /// Extreme singular values of J seen over the source band (leaf centres).
   double min_stretch = 1.0, max_stretch = 1.0;
+  /// Voxels added after the renormalisation where the map compresses, so the band keeps the source's width
+  /// there (the image of the source band is thinner than a band by the compression); first-order Eikonal values.
+  std::size_t band_restored_voxels = 0;
   double seconds = 0.0;
   /// The three phases: forward topology, resampled values (inverse map), renormalisation.
   double seconds_topology = 0.0, seconds_values = 0.0, seconds_renormalize = 0.0;
@@ -112,7 +118,8 @@ struct VdbWarpResult {
 /// Warps a level set through the stack by inverse resampling (DESIGN.md §4): the target topology is the
 /// forward image of the source's active voxels (each voxel's image box from J at its leaf), widened at the band's
 /// edges by what the band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
-/// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width.
+/// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width (with the
+/// tracker, the band is grown back to that width where the map compressed it: band_restored_voxels).
 /// Throws ResourceLimit when the guard is exceeded, Cancelled when progress returns false.
 VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
                              const VdbWarpOptions& options = {});
