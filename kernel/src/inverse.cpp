@@ -214,6 +214,11 @@ BernsteinStage::BernsteinStage(BernsteinLattice lattice, std::string name)
   rebuild();
 }
 
+double BernsteinStage::lipschitz_bound() const {
+  const double inside = lattice_.jacobian_norm_bound();
+  return local_ ? std::max(1.0, inside) : inside;
+}
+
 void BernsteinStage::set_lattice(BernsteinLattice lattice) {
   lattice_ = std::move(lattice);
   rebuild();

@@ -230,6 +230,35 @@ RestLayers BernsteinLattice::rest_layers(double tolerance_rel) const {
   return r;
 }
 
+double BernsteinLattice::jacobian_norm_bound() const {
+  // Column a of D = dF/d(s,t,u) is deg_a times a convex combination of the control-point differences along a, so
+  // |col_a| <= deg_a * max |dP_a| and |col_a - M_a| <= deg_a * max |dP_a - M_a / deg_a| (M_a the frame's axis, the
+  // rest difference). J = D M^-1, so |J| <= |D|_F |M^-1| and |J| <= 1 + |D - M|_F |M^-1|; the second is tight near
+  // the rest state, the first for large deformations.
+  const Mat3& M = frame_.axes();
+  double largest[3] = {0.0, 0.0, 0.0}, deviation[3] = {0.0, 0.0, 0.0};
+  for (int i = 0; i <= degree_[0]; ++i)
+    for (int j = 0; j <= degree_[1]; ++j)
+      for (int k = 0; k <= degree_[2]; ++k) {
+        const Vec3& p = control_point(i, j, k);
+        const int next[3][3] = {{i + 1, j, k}, {i, j + 1, k}, {i, j, k + 1}};
+        for (int a = 0; a < 3; ++a) {
+          if ((a == 0 ? i : a == 1 ? j : k) >= degree_[a]) continue;
+          const Vec3 d = control_point(next[a][0], next[a][1], next[a][2]) - p;
+          largest[a] = std::max(largest[a], d.norm());
+          deviation[a] = std::max(deviation[a], (d - M.col(a) / degree_[a]).norm());
+        }
+      }
+  double full = 0.0, dev = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    full += (degree_[a] * largest[a]) * (degree_[a] * largest[a]);
+    dev += (degree_[a] * deviation[a]) * (degree_[a] * deviation[a]);
+  }
+  const double inv = frame_.inverse_axes().operatorNorm();
+  // Rounding: the differences and the norms carry relative errors of a few ulps; one part in 1e12 covers them.
+  return std::min(std::sqrt(full) * inv, 1.0 + std::sqrt(dev) * inv) * (1.0 + 1e-12);
+}
+
 void BernsteinLattice::affine_part(Mat3& A, Vec3& b) const {
   // Least squares P_ijk ≈ A P0_ijk + b over all control points (normal equations of a 4×4 system).
   Eigen::Matrix4d N = Eigen::Matrix4d::Zero();

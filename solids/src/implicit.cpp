@@ -579,9 +579,23 @@ std::vector<Vec3> implicit_surface_samples(const ImplicitFunction& f, int cells_
   return out;
 }
 
-std::vector<Vec3> ImplicitSolid::hull_samples() const {
-  constexpr int kHullCellsAcross = 64;
-  return implicit_surface_samples(function_, kHullCellsAcross);
+namespace {
+constexpr int kHullCellsAcross = 64;
+}
+
+std::vector<Vec3> ImplicitSolid::hull_samples() const { return implicit_surface_samples(function_, kHullCellsAcross); }
+
+HullCover ImplicitSolid::hull_cover() const {
+  // Finer than hull_samples(): the radius, times the earlier stages' Lipschitz bound, is the margin a global box
+  // must leave. A surface point lies in some kept cell, whose Newton point is taken to be within the cell's
+  // diagonal of it.
+  constexpr int kCoverCellsAcross = 4 * kHullCellsAcross;
+  HullCover c;
+  c.points = implicit_surface_samples(function_, kCoverCellsAcross);
+  const Box3& b = function_.bounds();
+  const double cell = b.empty() ? 0.0 : (b.hi - b.lo).maxCoeff() / kCoverCellsAcross;
+  c.radius = std::sqrt(3.0) * cell;
+  return c;
 }
 
 }  // namespace ffd::solids

@@ -30,12 +30,6 @@ struct UnionFind {
 
 }  // namespace
 
-std::string format_point(const kernel::Vec3& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", p.x(), p.y(), p.z());
-  return buf;
-}
-
 double signed_volume(const TriangleMesh& mesh) {
   // Sum of signed tetrahedra (origin, a, b, c) about a point near the mesh, to limit cancellation.
   if (mesh.vertices.empty()) return 0.0;

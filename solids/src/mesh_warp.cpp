@@ -34,8 +34,13 @@ class Refiner {
   const std::vector<Vec3>& deformed() const { return ys_; }
   const std::vector<Tri>& triangles() const { return tris_; }
 
-  /// One round: test the fresh triangles' edges and centroids; split what deviates. Returns edges split.
-  std::size_t refine_round(double tol) {
+  /// Returned by refine_round when the round would exceed its triangle cap (nothing is split then).
+  static constexpr std::size_t kOverCap = static_cast<std::size_t>(-1);
+
+  /// One round: test the fresh triangles' edges and centroids; split what deviates. Returns edges split, or
+  /// kOverCap without splitting when the result would hold more than max_triangles (each split edge of a
+  /// closed mesh adds two triangles).
+  std::size_t refine_round(double tol, std::size_t max_triangles) {
     std::vector<std::uint64_t> keys;
     for (std::size_t t = 0; t < tris_.size(); ++t) {
       if (!fresh_[t]) continue;
@@ -88,6 +93,11 @@ class Refiner {
       const std::uint64_t k = edge_key(tr[longest], tr[(longest + 1) % 3]);
       const auto it = std::lower_bound(keys.begin(), keys.end(), k);
       mark(static_cast<std::size_t>(it - keys.begin()));
+    }
+    if (tris_.size() + 2 * split.size() > max_triangles) {
+      xs_.resize(xs_.size() - split.size());
+      ys_.resize(ys_.size() - split.size());
+      return kOverCap;
     }
     subdivide(split);
     return split.size();
@@ -295,8 +305,7 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     if (f.fits) continue;
     rep.status = WarpStatus::SolidOutsideLattice;
     rep.verdict = kernel::Verdict::SolidOutsideLattice;
-    rep.message = "the solid crosses the box of global " + stage_label(stack, f.stage) + " (a vertex at " +
-                  format_point(f.witness) + " is not strictly inside)";
+    rep.message = "the solid crosses the box of global " + stage_label(stack, f.stage) + " (" + describe_misfit(f) + ")";
     return result;
   }
   progress(0.02);
@@ -327,7 +336,8 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     for (int r = 0; r < max_rounds; ++r) {
       if (ref.triangles().size() > options.max_triangles) return false;
       progress(p0 + (p1 - p0) * (1.0 - std::exp2(-r)));
-      const std::size_t split = ref.refine_round(tol);
+      const std::size_t split = ref.refine_round(tol, options.max_triangles);
+      if (split == Refiner::kOverCap) return false;
       ++rep.rounds;
       if (split == 0) return true;
     }

@@ -206,6 +206,13 @@ std::vector<Vec3> VdbSolid::hull_samples() const {
   return out;
 }
 
+HullCover VdbSolid::hull_cover() const {
+  HullCover c;
+  c.points = hull_samples();
+  c.radius = 0.5 * std::sqrt(3.0) * voxel_size_;
+  return c;
+}
+
 MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const {
   if (!std::isfinite(options.density)) throw kernel::InvalidArgument("mass properties: density must be finite");
   const FloatGrid& g = *grid_->grid;

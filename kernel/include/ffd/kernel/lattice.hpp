@@ -88,6 +88,11 @@ class BernsteinLattice {
 
   double diameter() const { return frame_.diameter(); }
 
+  /// Upper bound of the operator norm of the Jacobian over the box: dF/ds is l times a convex combination of
+  /// the control-point differences along s (likewise t, u), so |J| <= |[l dS, m dT, n dU]|_F |M^-1|_2 with dS the
+  /// largest |P_{i+1,j,k} - P_{i,j,k}| and M the frame's axes.
+  double jacobian_norm_bound() const;
+
  private:
   Frame frame_;
   Degree degree_;
@@ -139,6 +144,7 @@ class BernsteinStage final : public Stage {
   bool is_global() const override { return !local_; }
   Frame region() const override { return lattice_.frame(); }
   double diameter() const override { return lattice_.diameter(); }
+  double lipschitz_bound() const override;
   std::optional<PolynomialPiece> polynomial_piece() const override {
     return PolynomialPiece{lattice_.frame(), lattice_.degree()};
   }

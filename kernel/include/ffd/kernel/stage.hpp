@@ -137,6 +137,10 @@ class Stage {
   virtual Frame region() const = 0;
   /// Diameter of the region, world units (scale for tolerances).
   virtual double diameter() const = 0;
+  /// An upper bound L of |F(a) - F(b)| / |a - b|: for a global stage over its region, for a local one over all
+  /// of space (the identity outside its region, so L >= 1). Bounds how far the image of a patch can stray from
+  /// the images of sample points (check_solid_fits).
+  virtual double lipschitz_bound() const = 0;
   /// For polynomial stages, the piece description used by exact quadrature; nullopt otherwise.
   virtual std::optional<PolynomialPiece> polynomial_piece() const { return std::nullopt; }
 

@@ -193,6 +193,10 @@ class ImplicitSolid final : public Solid {
 
   /// Surface points: centres of boundary cells of a 64-cells-across octree, projected onto phi = 0.
   std::vector<Vec3> hull_samples() const override;
+  /// Surface samples four times finer than hull_samples(), radius one cell diagonal: every cell that can meet the
+  /// surface (|phi(centre)| <= half its diagonal, phi 1-Lipschitz) contributes the point Newton reaches from its
+  /// centre.
+  HullCover hull_cover() const override;
 
   /// phi(F^-1(y)) and its first-order distance in the deformed space, phi / |J^-T grad phi|
   /// (+infinity when y has no preimage).

@@ -11,6 +11,7 @@
 // The CGAL types stay inside the library's translation unit; this header only sees plain arrays.
 #pragma once
 
+#include "ffd/solids/solid.hpp"  // format_point
 #include "ffd/solids/triangle_mesh.hpp"
 
 #include <cstddef>
@@ -112,8 +113,5 @@ std::size_t count_slivers(const TriangleMesh& mesh);
 /// many triangles the mesh lost; the mesh stays closed and 2-manifold (CGAL collapses only edges that satisfy
 /// the link condition). Slivers that cannot be removed within the bound stay.
 std::size_t remove_slivers(TriangleMesh& mesh, double max_collapse_length);
-
-/// "(x, y, z)" with 6 significant digits, for messages.
-std::string format_point(const kernel::Vec3& p);
 
 }  // namespace ffd::solids

@@ -47,6 +47,8 @@ class MeshSolid final : public Solid {
   MassProperties mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const override;
   /// The vertices (the surface is their piecewise-linear hull, so a box containing them contains the solid).
   std::vector<Vec3> hull_samples() const override { return mesh_.vertices; }
+  /// The triangles themselves.
+  HullCover hull_cover() const override { return HullCover{&mesh_, {}, 0.0}; }
 
   /// Distance from each of n source points (row-major n×3) to the surface, the closest surface point (n×3, may be
   /// null) and the side (+1 outside, -1 inside, 0 on the surface). Parallel.

@@ -30,8 +30,9 @@ struct WarpOptions {
   int max_rounds = 40;
   /// Extra rounds that refine self-intersecting triangles before giving up.
   int max_intersection_rounds = 6;
-  /// Stop (status TooManyTriangles) rather than produce more triangles than this.
-  std::size_t max_triangles = 100'000'000;
+  /// Stop (status TooManyTriangles) rather than produce more triangles than this: checked before each round
+  /// splits anything, so memory stays bounded (about 350 bytes per output triangle with the checks: 10M ~ 3.5 GB).
+  std::size_t max_triangles = 10'000'000;
   /// Round the output vertices to float32 before the checks (what a binary STL stores), so the checks see
   /// the mesh that is written.
   bool float32_vertices = false;

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -19,6 +20,9 @@ namespace ffd::solids {
 using kernel::Box3;
 using kernel::Mat3;
 using kernel::Vec3;
+
+struct TriangleMesh;
+struct HullCover;
 
 enum class PointClass : unsigned char { Inside, Outside, Boundary };
 /// "inside", "outside", "boundary".
@@ -95,20 +99,48 @@ class Solid {
   /// Mass properties of the TRUE deformed solid stack(Ω) (an empty stack: the solid itself).
   virtual MassProperties mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const = 0;
 
-  /// Points whose images under the stages before a global stage must lie strictly inside that stage's box
-  /// (mesh: vertices; level set: surface voxel centres; implicit: a surface sampling).
+  /// Points on or near the boundary (mesh: vertices; level set: surface voxel centres; implicit: a surface
+  /// sampling): bounding boxes, sampling around the surface.
   virtual std::vector<Vec3> hull_samples() const = 0;
+  /// The boundary as check_solid_fits needs it (see HullCover).
+  virtual HullCover hull_cover() const = 0;
 };
 
-/// Whether the solid lies strictly inside each global stage's box (the image of the solid under the stages
-/// before it). One entry per stage; local stages always fit.
+/// What the containment check knows of a solid's boundary (the image of a closed solid under an injective map
+/// lies inside a box, which is convex, when the image of its boundary does). A mesh gives its triangles, the
+/// boundary itself; a sampled solid gives points and a radius such that every boundary point lies within
+/// `radius` of one of them.
+struct HullCover {
+  const TriangleMesh* mesh = nullptr;
+  std::vector<Vec3> points;
+  double radius = 0.0;
+};
+
+/// Whether the solid lies strictly inside each global stage's box: the image of the solid under the stages
+/// before it. One entry per stage; local stages always fit. Containment is shown, not sampled: with L the
+/// product of the earlier stages' Lipschitz bounds, a boundary point within r of a point whose image is inside by
+/// more than L r has its image inside too; mesh triangles are subdivided until that holds (at most
+/// kFitMaxDepth halvings) and sampled solids are held to their radius. What cannot be shown is a misfit
+/// (`undecided`), as an undecided certificate is not valid.
 struct StageFit {
   std::size_t stage = 0;
   bool global = false;
   bool fits = true;
-  /// For a misfit: one sample point (in that stage's input space) outside the box.
+  /// Misfit only: no image point was found outside, but the images come too close to the box's faces for
+  /// containment to be shown.
+  bool undecided = false;
+  /// For a misfit: an image point (in that stage's input space) outside the box, or the one nearest its faces.
   Vec3 witness = Vec3::Zero();
+  /// Smallest distance of any evaluated image point to the box's faces, world units (negative: outside).
+  double margin = std::numeric_limits<double>::infinity();
 };
+inline constexpr int kFitMaxDepth = 24;
 std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::DeformationStack& stack);
+/// Why a misfit is one, for messages: "(a point of the solid's image at (x, y, z) is not strictly inside)" or, when
+/// undecided, how close the image comes and where.
+std::string describe_misfit(const StageFit& fit);
+
+/// "(x, y, z)" with 6 significant digits, for messages.
+std::string format_point(const Vec3& p);
 
 }  // namespace ffd::solids
