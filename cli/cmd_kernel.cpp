@@ -111,6 +111,7 @@ void run_lattice_init(const LatticeInitArgs& a) {
 struct CheckArgs {
   std::string stack;
   std::string solid;
+  std::string grid;
   bool json = false;
 };
 
@@ -129,7 +130,13 @@ void run_check(const CheckArgs& a) {
   const kernel::DeformationStack stack = io::read_stack(a.stack);
   // The solid is loaded before the (possibly long) certificate so a bad SOLID fails fast with exit 1.
   std::unique_ptr<solids::Solid> solid;
-  if (!a.solid.empty()) solid = io::load_solid(a.solid);
+  if (!a.grid.empty() && a.solid.empty()) throw Failure(kExitUsage, "--grid needs --solid");
+  if (!a.solid.empty()) {
+    check_grid_option(a.solid, a.grid);
+    io::SolidLoadOptions o;
+    o.grid_name = a.grid;
+    solid = io::load_solid(a.solid, o);
+  }
 
   const kernel::StackReport report = stack.certify();
   std::vector<solids::StageFit> fits;
@@ -176,7 +183,11 @@ void run_check(const CheckArgs& a) {
       if (i < fits.size()) {
         nlohmann::ordered_json fit;
         fit["fits"] = fits[i].fits;
-        if (!fits[i].fits) fit["witness"] = point_json(fits[i].witness);
+        if (!fits[i].fits) {
+          fit["undecided"] = fits[i].undecided;
+          fit["witness"] = point_json(fits[i].witness);
+        }
+        fit["margin"] = finite_or_null(fits[i].margin);
         s["solid_fit"] = fit;
       }
       stages.push_back(s);
@@ -203,7 +214,7 @@ void run_check(const CheckArgs& a) {
           << point_text(r.injectivity_witness->second) << "\n";
       }
       if (i < fits.size() && fits[i].global) {
-        o << "    solid " << (fits[i].fits ? "lies strictly inside the box" : "crosses the box, e.g. at " + point_text(fits[i].witness))
+        o << "    solid " << (fits[i].fits ? "lies strictly inside the box" : "does not fit: " + solids::describe_misfit(fits[i]))
           << "\n";
       }
     }
@@ -219,7 +230,7 @@ void run_check(const CheckArgs& a) {
       where += "; stage " + std::to_string(i) + ": " + std::string(kernel::to_string(verdicts[i]));
       const kernel::ValidityReport& r = report.stages[i];
       if (!r.folds.empty()) where += " at " + point_text(r.folds.front().point) + ", det J = " + format_double(r.folds.front().det);
-      else if (i < fits.size() && !fits[i].fits) where += ", the solid reaches " + point_text(fits[i].witness);
+      else if (i < fits.size() && !fits[i].fits) where += ": " + solids::describe_misfit(fits[i]);
       break;
     }
     throw Failure(kExitInvalidResult, a.stack + ": the stack is not certified valid (" + where + ")");
@@ -283,6 +294,7 @@ void add_commands(CLI::App& app) {
     cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
     cmd->add_option("--solid", args->solid, "Also check that this solid lies strictly inside each global stage's box");
     cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
+    add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_check(*args); });
   }
   {

@@ -72,9 +72,11 @@ nlohmann::ordered_json number_json(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
-std::unique_ptr<solids::Solid> load(const std::string& path, bool allow_self_intersections) {
+std::unique_ptr<solids::Solid> load(const std::string& path, bool allow_self_intersections, const std::string& grid) {
+  check_grid_option(path, grid);
   io::SolidLoadOptions o;
   o.allow_self_intersections = allow_self_intersections;
+  o.grid_name = grid;
   std::vector<std::string> warnings;
   o.warnings = &warnings;
   auto solid = io::load_solid(path, o);
@@ -99,7 +101,7 @@ void require_valid_for(const solids::Solid& solid, const kernel::DeformationStac
   for (const solids::StageFit& f : solids::check_solid_fits(solid, stack)) {
     if (!f.fits)
       throw Failure(kExitInvalidResult, stack_path + ": the solid crosses the box of global stage " + std::to_string(f.stage) +
-                                            " (a sample at " + point_text(f.witness) + " is not strictly inside)");
+                                            " (" + solids::describe_misfit(f) + ")");
   }
 }
 
@@ -111,13 +113,14 @@ struct FitArgs {
   std::vector<int> degree;
   double margin = 0.1;
   std::string output;
+  std::string grid;
   bool allow_self_intersections = false;
 };
 
 void run_lattice_fit(const FitArgs& a) {
   if (!(std::isfinite(a.margin) && a.margin > 0.0))
     throw Failure(kExitUsage, "--margin must be a positive number (a fraction of the solid's extent per side)");
-  const auto solid = load(a.solid, a.allow_self_intersections);
+  const auto solid = load(a.solid, a.allow_self_intersections, a.grid);
   const kernel::Box3 b = solid->bounds();
   if (b.empty()) throw Failure(kExitInvalidInput, a.solid + ": the solid is empty");
   // Each side moves out by margin times the largest extent, so thin solids still get a proper box.
@@ -140,12 +143,13 @@ struct MassArgs {
   std::string stack;
   double density = 1.0;
   bool json = false;
+  std::string grid;
   bool allow_self_intersections = false;
 };
 
 void run_mass(const MassArgs& a) {
   if (!(std::isfinite(a.density) && a.density > 0.0)) throw Failure(kExitUsage, "--density must be a positive number");
-  const auto solid = load(a.solid, a.allow_self_intersections);
+  const auto solid = load(a.solid, a.allow_self_intersections, a.grid);
   kernel::DeformationStack stack;
   if (!a.stack.empty()) {
     stack = io::read_stack(a.stack);
@@ -206,6 +210,7 @@ struct ClassifyArgs {
   std::string points;
   double tolerance = 0.0;
   bool tolerance_given = false;
+  std::string grid;
   bool allow_self_intersections = false;
 };
 
@@ -215,7 +220,7 @@ constexpr double kDefaultBandRelative = 1e-6;
 void run_classify(const ClassifyArgs& a) {
   if (a.tolerance_given && !(std::isfinite(a.tolerance) && a.tolerance >= 0.0))
     throw Failure(kExitUsage, "--tolerance must be a number >= 0 (model units)");
-  const auto solid = load(a.solid, a.allow_self_intersections);
+  const auto solid = load(a.solid, a.allow_self_intersections, a.grid);
   kernel::DeformationStack stack;
   if (!a.stack.empty()) {
     stack = io::read_stack(a.stack);
@@ -252,7 +257,9 @@ struct WarpArgs {
   bool tolerance_given = false;
   bool json = false;
   bool ascii = false;
+  std::string grid;
   std::size_t max_voxels = solids::VdbWarpOptions().max_voxels;
+  std::size_t max_triangles = solids::WarpOptions().max_triangles;
 };
 
 // Level sets: `ffd warp IN.vdb OUT.vdb --stack STACK [--json]` — inverse resampling (DESIGN.md §4). The stack
@@ -260,7 +267,7 @@ struct WarpArgs {
 void warp_level_set_file(const WarpArgs& a) {
   if (a.tolerance_given) std::cerr << "ffd: warning: --tolerance does not apply to level sets (the source's voxel size is kept)\n";
   const kernel::DeformationStack stack = io::read_stack(a.stack);
-  const std::unique_ptr<solids::VdbSolid> source = io::read_vdb(a.in);
+  const std::unique_ptr<solids::VdbSolid> source = io::read_vdb(a.in, a.grid);
   require_valid_for(*source, stack, a.stack);
   solids::VdbWarpOptions o;
   o.progress = terminal_progress("ffd warp");
@@ -293,6 +300,7 @@ void warp_level_set_file(const WarpArgs& a) {
 }
 
 void run_warp(const WarpArgs& a) {
+  check_grid_option(a.in, a.grid);
   const std::string in_ext = io::file_extension(a.in), out_ext = io::file_extension(a.out);
   if (in_ext == ".vdb") {
     if (out_ext != ".vdb") throw Failure(kExitUsage, "OUT must be a .vdb file when IN is a level set");
@@ -316,11 +324,16 @@ void run_warp(const WarpArgs& a) {
     throw io::ParseError(a.in, e.what());
   }
   solids::WarpOptions o;
+  if (a.max_triangles == 0) throw Failure(kExitUsage, "--max-triangles must be a positive integer");
+  o.max_triangles = a.max_triangles;
   o.tolerance = a.tolerance;
   o.float32_vertices = out_ext == ".stl" && !a.ascii;  // binary STL stores float32: check what is written
   o.progress = terminal_progress("ffd warp");
   const solids::WarpResult r = solids::warp_mesh(*solid, stack, o);
   const solids::WarpReport& rep = r.report;
+  if (rep.status == solids::WarpStatus::TooManyTriangles)
+    throw Failure(kExitInvalidInput, a.in + ": " + rep.message + "; raise --max-triangles (now " +
+                                         std::to_string(a.max_triangles) + ") or --tolerance; nothing written");
   if (!rep.ok()) throw Failure(kExitInvalidResult, a.stack + ": " + rep.message + "; nothing written");
   io::MeshWriteOptions wo;
   wo.ascii = a.ascii;
@@ -373,6 +386,7 @@ void add_commands(CLI::App& app) {
                     "largest extent (default 0.1)");
     cmd->add_option("-o,--output", args->output, "Stack file to write (stdout when absent)");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_lattice_fit(*args); });
   }
   {
@@ -383,6 +397,7 @@ void add_commands(CLI::App& app) {
     cmd->add_option("--density", args->density, "Density (mass per model unit^3, default 1)");
     cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_mass(*args); });
   }
   {
@@ -395,6 +410,7 @@ void add_commands(CLI::App& app) {
                                        "Half-width of the boundary band in the deformed space, model units (default "
                                        "1e-6 of the solid's bounding-box diagonal)");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    add_grid_option(cmd, args->grid);
     cmd->callback([args, tol] {
       args->tolerance_given = tol->count() > 0;
       run_classify(*args);
@@ -414,6 +430,10 @@ void add_commands(CLI::App& app) {
     cmd->add_option("--max-voxels", args->max_voxels,
                     "Level sets: refuse a warp that would evaluate more target voxels than this (default " +
                         std::to_string(solids::VdbWarpOptions().max_voxels) + ")");
+    cmd->add_option("--max-triangles", args->max_triangles,
+                    "Meshes: refuse a warp whose refinement would need more triangles than this (default " +
+                        std::to_string(solids::WarpOptions().max_triangles) + ")");
+    add_grid_option(cmd, args->grid);
     cmd->callback([args, tol] {
       args->tolerance_given = tol->count() > 0;
       run_warp(*args);

@@ -82,7 +82,11 @@ Json certificate_json(const kernel::DeformationStack& stack, const kernel::Stack
     Json folds = Json::array();
     for (const kernel::Fold& f : r.folds) folds.push_back({{"point", vec_json(f.point)}, {"det", f.det}});
     s["folds"] = folds;
-    if (i < fits.size() && fits[i].global) s["solid_inside_box"] = fits[i].fits;
+    if (i < fits.size() && fits[i].global) {
+      s["solid_inside_box"] = fits[i].fits;
+      s["solid_margin"] = finite_or_null(fits[i].margin);  // nearest approach of the image to the box's faces
+      if (!fits[i].fits) s["solid_misfit"] = solids::describe_misfit(fits[i]);
+    }
     stages.push_back(s);
   }
   out["stages"] = stages;
@@ -137,6 +141,7 @@ void run_convert(const ConvertArgs& a) {
   if (!(out_mesh || oe == ".vdb")) throw Failure(kExitUsage, a.out + ": OUT must be a mesh (.stl .off .obj .ply) or a .vdb level set");
   if ((in_mesh && out_mesh) || (ie == ".vdb" && oe == ".vdb"))
     throw Failure(kExitUsage, "convert changes the representation: mesh <-> level set, or implicit -> either");
+  check_grid_option(a.in, a.grid);
   const auto t0 = std::chrono::steady_clock::now();
   solids::LevelSetOptions lo;
   lo.half_width_voxels = a.half_width;
@@ -315,7 +320,7 @@ const Registrar kVolumeCommands(60, [](CLI::App& app) {
     cmd->add_option("OUT", args->out, "Output: level set (.vdb) or mesh")->required();
     cmd->add_option("--voxel", args->voxel, "Voxel size, model units (default: 1/200 of the longest side)");
     cmd->add_option("--half-width", args->half_width, "Narrow-band half width, voxels (default 3)");
-    cmd->add_option("--grid", args->grid, "For .vdb input: the grid to read (default: the first float level set)");
+    add_grid_option(cmd, args->grid);
     cmd->add_option("--max-voxels", args->max_voxels,
                     "Refuse a level set of more narrow-band voxels than this (default " +
                         std::to_string(solids::LevelSetOptions().max_voxels) + ")");

@@ -3,6 +3,8 @@
 #include "ffd/io/atomic_file.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 
@@ -26,6 +28,17 @@ void write_text_output(const std::string& path, const std::string& text) {
     return;
   }
   io::write_file_atomically(path, [&](std::ostream& out) { out << text; }, false);
+}
+
+void add_grid_option(CLI::App* cmd, std::string& grid) {
+  cmd->add_option("--grid", grid, "For a .vdb solid: the grid to read (default: the first float level set)");
+}
+
+void check_grid_option(const std::string& solid_path, const std::string& grid) {
+  if (grid.empty()) return;
+  std::string ext = std::filesystem::path(solid_path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".vdb") throw Failure(kExitUsage, "--grid applies to level sets (.vdb) only, not " + solid_path);
 }
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }

@@ -40,6 +40,11 @@ void write_text_output(const std::string& path, const std::string& text);
 /// True when stderr is a terminal (progress bars only then).
 bool stderr_is_terminal();
 
+/// Adds `--grid NAME` (which grid of a .vdb SOLID to read) to a command.
+void add_grid_option(CLI::App* cmd, std::string& grid);
+/// Usage error (exit 2) when --grid was given for a solid that is not a .vdb file.
+void check_grid_option(const std::string& solid_path, const std::string& grid);
+
 /// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
 std::string format_double(double v);
 

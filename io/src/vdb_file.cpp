@@ -94,9 +94,11 @@ std::unique_ptr<solids::VdbSolid> read_vdb(const std::string& path, const std::s
       if (chosen.empty()) throw ParseError(path, "no float level-set grid; " + describe(grids));
       if (candidates > 1) {
         // The file's grid table is keyed by name, so "first" needs the stream order: read the grids in turn.
+        // Without delayLoad = false, Stream copies the input to a temporary file and lists the grids through
+        // io::File again, by name (it picked "big" before "small").
         file.close();
         std::ifstream in(path, std::ios::binary);
-        openvdb::io::Stream stream(in);
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
         const openvdb::GridPtrVecPtr all = stream.getGrids();
         for (const auto& g : all ? *all : openvdb::GridPtrVec()) {
           if (!g || !g->isType<openvdb::FloatGrid>()) continue;

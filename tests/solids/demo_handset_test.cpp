@@ -10,6 +10,8 @@
 #include "ffd/solids/vdb.hpp"
 
 #include <catch2/catch.hpp>
+#include <openvdb/io/File.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <nlohmann/json.hpp>
 
@@ -202,4 +204,52 @@ TEST_CASE("convert: implicit -> level set -> mesh -> level set, with the exit co
   }
   CHECK(run_ffd("convert " + dir + "/bad.json " + dir + "/bad.vdb", log) == 1);
   CHECK_THAT(slurp(log), Catch::Contains("bad.json") && Catch::Contains("cone"));
+}
+
+TEST_CASE("ffd --grid: every command that reads a .vdb solid takes the grid it names", "[solids][demo][cli]") {
+  const std::string dir = tmp_dir("grid");
+  const std::string log = dir + "/log.txt";
+  const std::string two = dir + "/two.vdb";
+  {
+    // Two level sets in one file: "small" (radius 5) first, then "big" (radius 10), both centred at the origin.
+    openvdb::initialize();
+    auto small = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(5.0f, openvdb::Vec3f(0), 0.25f);
+    small->setName("small");
+    auto big = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(10.0f, openvdb::Vec3f(0), 0.25f);
+    big->setName("big");
+    openvdb::io::File file(two);
+    file.write({small, big});
+    file.close();
+  }
+  const double pi = 3.14159265358979323846;
+  const auto volume_of = [&](const std::string& args) {
+    REQUIRE(run_ffd("mass " + args + " --json", log) == 0);
+    return nlohmann::json::parse(slurp(log)).at("volume").get<double>();
+  };
+  CHECK(volume_of(two) == Approx(4.0 / 3.0 * pi * 125).epsilon(0.01));  // the first level set by default
+  CHECK(volume_of(two + " --grid big") == Approx(4.0 / 3.0 * pi * 1000).epsilon(0.01));
+
+  {
+    std::ofstream f(dir + "/points.txt");
+    f << "7 0 0\n";
+  }
+  REQUIRE(run_ffd("classify " + two + " " + dir + "/points.txt", log) == 0);
+  CHECK(slurp(log) == "outside\n");
+  REQUIRE(run_ffd("classify " + two + " " + dir + "/points.txt --grid big", log) == 0);
+  CHECK(slurp(log) == "inside\n");
+
+  REQUIRE(run_ffd("lattice fit " + two + " --grid big --degree 1 1 1 -o " + dir + "/fit.json", log) == 0);
+  CHECK(run_ffd("check " + dir + "/fit.json --solid " + two + " --grid big", log) == 0);
+  REQUIRE(run_ffd("warp " + two + " " + dir + "/warped.vdb --grid big --stack " + dir + "/fit.json", log) == 0);
+  const auto warped = ffd::io::read_vdb(dir + "/warped.vdb");
+  CHECK(warped->grid_name() == "big");
+  CHECK(warped->mass_properties(DeformationStack(), MassOptions()).volume == Approx(4.0 / 3.0 * pi * 1000).epsilon(0.01));
+  REQUIRE(run_ffd("convert " + two + " " + dir + "/big.stl --grid big", log) == 0);
+
+  // A grid that is not there is invalid input naming it; --grid on a solid that is not a level set is a usage error.
+  CHECK(run_ffd("mass " + two + " --grid nope", log) == 1);
+  CHECK_THAT(slurp(log), Catch::Contains("two.vdb") && Catch::Contains("nope"));
+  CHECK(run_ffd("mass " + dir + "/big.stl --grid big", log) == 2);
+  CHECK_THAT(slurp(log), Catch::Contains("--grid"));
+  CHECK(run_ffd("check " + dir + "/fit.json --grid big", log) == 2);
 }

@@ -206,6 +206,14 @@ TEST_CASE("mesh_cli: warp writes a valid mesh and reports per CLI.md", "[cli][me
     const double v = ffd::solids::signed_volume(back.mesh);
     CHECK(std::abs(v - j["volume_mesh"].get<double>()) <= 1e-5 * v);
   }
+  // A refinement that would need more triangles than --max-triangles: invalid input naming the flag, no file.
+  const std::string capped = dir() + "/capped.stl";
+  fs::remove(capped);
+  const Run c = run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(capped) + " --stack " + q(bent) +
+                    " --max-triangles 400");
+  CHECK(c.code == 1);
+  CHECK(c.err.find("--max-triangles") != std::string::npos);
+  CHECK_FALSE(fs::exists(capped));
 }
 
 TEST_CASE("mesh_cli: OpenSCAD renders our warped STL minus a cube without CGAL errors", "[cli][mesh_cli][openscad]") {

@@ -496,7 +496,7 @@ def stack_cases():
          "warp {good_mesh} {out}.stl --stack {file}", ["the solid crosses the box of global stage 0"], code=3,
          category="stackresult")
     CASES.append({"file": "stack_global_too_small.json", "command": "check {file} --solid {good_mesh}", "exit": 3,
-                  "expect": ["not certified valid (solid_outside_lattice; stage 0", "the solid reaches ("],
+                  "expect": ["not certified valid (solid_outside_lattice; stage 0", "a point of the solid's image at ("],
                   "category": "stackresult", "stdout_allowed": True})
 
 
