@@ -10,7 +10,7 @@
 //    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
 //    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
 //    target grid, and the signs of everything off the band are flood-filled.
-// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w first-order Eikonal iterations, then
+// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w - 1 first-order Eikonal iterations, then
 //    trimming to the band; the default: it keeps the zero crossing where the resampling put it; where the map
 //    compressed the band, it is then grown back to the full width by first-order Eikonal layers) or
 //    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
@@ -29,6 +29,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -76,11 +77,12 @@ double eikonal_update(std::array<double, 3> m, double h) {
 
 /// Where the map compresses (singular value sigma < 1), the image of the source's band is only about
 /// sigma * w voxels wide, and no value beyond the source band is known there. This grows such a band back to
-/// the grid's half width (its background): from every active voxel well inside the band that has an inactive face
-/// neighbour, the neighbours are activated layer by layer with first-order Eikonal distances (their signs are
-/// the flood-filled inactive values'), until a layer would reach the background. Where the band already has its
-/// width, the candidates' distances reach the background and nothing is added. Returns the voxels added.
-std::size_t restore_band_width(FloatGrid& grid) {
+/// the grid's half width (its background): from the band-edge voxels (`edges`: voxels that had a face neighbour
+/// off the band when the values were made) still active and more than half a voxel inside the band's width, the
+/// inactive neighbours are activated layer by layer with first-order Eikonal distances (their signs are the
+/// flood-filled inactive values'), until a layer would reach the background: where the band has its full width,
+/// the candidates' distances reach it at once. Returns the voxels added.
+std::size_t restore_band_width(FloatGrid& grid, const std::vector<Coord>& edges) {
   FloatTree& tree = grid.tree();
   const double bg = grid.background();
   const double h = grid.voxelSize()[0];
@@ -89,37 +91,28 @@ std::size_t restore_band_width(FloatGrid& grid) {
                                  Coord(0, 1, 0),  Coord(0, 0, -1), Coord(0, 0, 1)};
   std::vector<Coord> frontier;
   {
-    openvdb::tree::LeafManager<const FloatTree> leaves(tree);
-    tbb::combinable<std::vector<Coord>> found;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount(), 8), [&](const auto& r) {
-      openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-      std::vector<Coord>& out = found.local();
-      for (std::size_t l = r.begin(); l != r.end(); ++l) {
-        for (auto it = leaves.leaf(l).cbeginValueOn(); it; ++it) {
-          if (std::abs(*it) >= frontier_limit) continue;
-          const Coord c = it.getCoord();
-          for (const Coord& f : kFace) {
-            if (!acc.isValueOn(c + f)) {
-              out.push_back(c);
-              break;
-            }
-          }
-        }
-      }
-    });
-    found.combine_each([&](const std::vector<Coord>& v) { frontier.insert(frontier.end(), v.begin(), v.end()); });
+    openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+    for (const Coord& c : edges) {
+      float v;
+      if (acc.probeValue(c, v) && std::abs(v) < frontier_limit) frontier.push_back(c);
+    }
   }
   std::size_t added = 0;
   const int max_layers = static_cast<int>(std::ceil(bg / h)) + 1;
   for (int layer = 0; layer < max_layers && !frontier.empty(); ++layer) {
     std::vector<Coord> candidates;
     {
-      openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-      for (const Coord& c : frontier)
-        for (const Coord& f : kFace)
-          if (!acc.isValueOn(c + f)) candidates.push_back(c + f);
+      tbb::combinable<std::vector<Coord>> found;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frontier.size(), 512), [&](const auto& r) {
+        openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+        std::vector<Coord>& out = found.local();
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+          for (const Coord& f : kFace)
+            if (!acc.isValueOn(frontier[i] + f)) out.push_back(frontier[i] + f);
+      });
+      found.combine_each([&](const std::vector<Coord>& v) { candidates.insert(candidates.end(), v.begin(), v.end()); });
     }
-    std::sort(candidates.begin(), candidates.end());
+    tbb::parallel_sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     std::vector<float> values(candidates.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 256), [&](const auto& r) {
@@ -294,6 +287,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   });
   if (cancelled) throw Cancelled();
   result.inverse_failures = failures;
+  tbb::combinable<std::vector<Coord>> band_edges;  // voxels with a face neighbour off the band (step 3)
   {
     // grad psi = J^-T grad phi; it is taken by central differences of psi on the target grid itself (O(h^2),
     // and no Jacobian per voxel), one-sided along an axis where one neighbour is off the band (the band's edge,
@@ -309,6 +303,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     constexpr int kStride[3] = {kDim * kDim, kDim, 1};  // LeafNode offset = (x * DIM + y) * DIM + z
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tt);
+      std::vector<Coord>& edge = band_edges.local();
       for (std::size_t l = r.begin(); l != r.end(); ++l) {
         const Leaf& leaf = lm.leaf(l);
         const float* data = leaf.buffer().data();
@@ -319,7 +314,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
                               int(pos & (kDim - 1))};
           const float v = data[pos];
           Vec3 diff;
-          bool known = true;
+          bool known = true, edge_noted = false;
           for (int a = 0; a < 3 && known; ++a) {
             float n[2];
             for (int side = 0; side < 2; ++side) {
@@ -334,6 +329,10 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
               }
             }
             const bool lo = std::abs(n[0]) < background, hi = std::abs(n[1]) < background;
+            if (!(lo && hi) && !edge_noted) {
+              edge.push_back(leaf.offsetToGlobalCoord(pos));
+              edge_noted = true;
+            }
             if (lo && hi) {
               diff[a] = 0.5 * (double(n[1]) - n[0]);
             } else if (hi) {
@@ -368,11 +367,19 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     openvdb::tools::LevelSetTracker<FloatGrid> tracker(*target);
     tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
     tracker.setTemporalScheme(openvdb::math::TVD_RK1);
+    // w - 1 iterations by default: every voxel starts from a first-order distance (one-sided at the band's
+    // edge), and on the narrow-band test (h = 1/30) a third iteration moved the zero set slightly more (mean
+    // error 4.1e-4 against 3.8e-4) while making |grad| a little more uniform (mean |1 - |grad|| 0.0074 against
+    // 0.0090); it costs a fifth of the warp.
     tracker.setNormCount(options.normalize_iterations >= 0 ? options.normalize_iterations
-                                                         : static_cast<int>(std::ceil(w)));
+                                                         : std::max(1, static_cast<int>(std::ceil(w)) - 1));
     tracker.normalize();
     tracker.prune();
-    if (stretch.lo < 1.0) result.band_restored_voxels = restore_band_width(*target);
+    if (stretch.lo < 1.0) {
+      std::vector<Coord> edges;
+      band_edges.combine_each([&](const std::vector<Coord>& e) { edges.insert(edges.end(), e.begin(), e.end()); });
+      result.band_restored_voxels = restore_band_width(*target, edges);
+    }
     out = target;
   }
   out->setGridClass(openvdb::GRID_LEVEL_SET);

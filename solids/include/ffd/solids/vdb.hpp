@@ -88,7 +88,7 @@ struct VdbWarpOptions {
   int extra_dilation_voxels = 0;
   /// Accuracy of the inverse map at each target voxel, voxels (the trilinear source values are far coarser).
   double inverse_tolerance_voxels = 1e-3;
-  /// Eikonal iterations of the tracker renormalisation; negative: the band's half width (OpenVDB's default).
+  /// Eikonal iterations of the tracker renormalisation; negative: the band's half width minus one (at least 1).
   int normalize_iterations = -1;
   /// Resource guard on the candidate target voxels.
   std::size_t max_voxels = 400000000;
