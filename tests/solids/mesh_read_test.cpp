@@ -88,7 +88,7 @@ TEST_CASE("mesh_read: the FreeCAD part loads from every format with the same vol
   CHECK(stl.mesh.vertices.size() == off.mesh.vertices.size());
 }
 
-TEST_CASE("mesh_read: OpenSCAD CSG output (slivers, quads in OFF) loads as one closed shell", "[io][mesh_read]") {
+TEST_CASE("mesh_read: OpenSCAD CSG output (slivers) loads as one closed shell from STL and OFF", "[io][mesh_read]") {
   const auto ascii = read_mesh(kData + "bracket_ascii.stl");
   const auto binary = read_mesh(kData + "bracket_bin.stl");
   const auto off = read_mesh(kData + "bracket.off");

@@ -1,5 +1,6 @@
 // A CSG bracket (OpenSCAD 2021.01): a plate with a rib, a through hole and a counterbore.
-// CSG output has slivers and, in OFF, polygons with more than three vertices.
+// CSG output has slivers (OpenSCAD 2021.01 exports it as triangles, in OFF too; quads come from
+// polyhedron_mixed.off).
 $fn = 24;
 difference() {
   union() {
