@@ -18,6 +18,7 @@
 #include <boost/iterator/function_output_iterator.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -370,9 +371,19 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   mesh.remove_property_map(cc);
 
   result.mesh = export_mesh(mesh);
-  if (!(signed_volume(result.mesh) > 0.0))
-    return fail(MeshRepairStatus::Failed, "the surface encloses no volume (signed volume " +
-                                              std::to_string(signed_volume(result.mesh)) + ")");
+  // Enclosed volume against the bounding box: a closed but flat surface (found by fuzzing: every vertex on one
+  // plane, some a denormal away) has a volume of rounding noise, whose sign no orientation can be trusted with.
+  kernel::Box3 box;
+  for (const kernel::Vec3& v : result.mesh.vertices) box.extend(v);
+  const double diagonal = box.diagonal();
+  constexpr double kFlatVolume = 1e-12;  // of diagonal^3; a 1 mm plate 1 m across is 3.5e-4
+  const double volume = signed_volume(result.mesh);
+  if (!(volume > kFlatVolume * diagonal * diagonal * diagonal)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.3g for a bounding-box diagonal of %.3g", volume, diagonal);
+    return fail(MeshRepairStatus::Failed,
+                std::string("the surface encloses no volume (signed volume ") + buf + ": flat or degenerate)");
+  }
   rep.status = MeshRepairStatus::Ok;
   return result;
 }

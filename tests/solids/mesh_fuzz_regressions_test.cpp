@@ -97,6 +97,9 @@ TEST_CASE("mesh_fuzz_regressions: colours, integer coordinates and folded faces 
       {"off_duplicate_faces.off", "not a closed surface"},
       // fuzz_mesh_ply (the 600-second round): the out-of-range index 2.2e70 was cast to long long for the message
       // (UBSan: float-cast-overflow in our syntax pass); list lengths are bounded by the line or file first now.
-      {"ply_huge_index.ply", ":21: face 1: vertex index 2.22222e+70 is out of range (the file has 8 vertices)"}};
+      {"ply_huge_index.ply", ":21: face 1: vertex index 2.22222e+70 is out of range (the file has 8 vertices)"},
+      // fuzz_mesh_ply (a 300-second round after that fix): a closed cube whose vertices all lie on the plane
+      // x = y (some a denormal off it) was accepted with a volume of -2.7e-18; its sign was rounding noise.
+      {"ply_flat_closed.ply", "the surface encloses no volume"}};
   check_refused(cases);
 }
