@@ -82,7 +82,7 @@ double eikonal_update(std::array<double, 3> m, double h) {
 /// inactive neighbours are activated layer by layer with first-order Eikonal distances (their signs are the
 /// flood-filled inactive values'), until a layer would reach the background: where the band has its full width,
 /// the candidates' distances reach it at once. Returns the voxels added.
-std::size_t restore_band_width(FloatGrid& grid, const std::vector<Coord>& edges) {
+std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coord>>& edges) {
   FloatTree& tree = grid.tree();
   const double bg = grid.background();
   const double h = grid.voxelSize()[0];
@@ -92,10 +92,13 @@ std::size_t restore_band_width(FloatGrid& grid, const std::vector<Coord>& edges)
   std::vector<Coord> frontier;
   {
     openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-    for (const Coord& c : edges) {
-      float v;
-      if (acc.probeValue(c, v) && std::abs(v) < frontier_limit) frontier.push_back(c);
-    }
+    edges.combine_each([&](std::vector<Coord>& part) {
+      for (const Coord& c : part) {
+        float v;
+        if (acc.probeValue(c, v) && std::abs(v) < frontier_limit) frontier.push_back(c);
+      }
+      std::vector<Coord>().swap(part);  // freed as it is read
+    });
   }
   std::size_t added = 0;
   const int max_layers = static_cast<int>(std::ceil(bg / h)) + 1;
@@ -375,11 +378,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
                                                          : std::max(1, static_cast<int>(std::ceil(w)) - 1));
     tracker.normalize();
     tracker.prune();
-    if (stretch.lo < 1.0) {
-      std::vector<Coord> edges;
-      band_edges.combine_each([&](const std::vector<Coord>& e) { edges.insert(edges.end(), e.begin(), e.end()); });
-      result.band_restored_voxels = restore_band_width(*target, edges);
-    }
+    if (stretch.lo < 1.0) result.band_restored_voxels = restore_band_width(*target, band_edges);
     out = target;
   }
   out->setGridClass(openvdb::GRID_LEVEL_SET);
