@@ -159,6 +159,8 @@ void run_mass(const MassArgs& a) {
   o.density = a.density;
   o.progress = terminal_progress("ffd mass");
   const solids::MassProperties p = solid->mass_properties(stack, o);
+  // A mesh with several closed components is one solid with several shells (cavities included): say how many.
+  const auto* mesh = dynamic_cast<const solids::MeshSolid*>(solid.get());
   if (a.json) {
     nlohmann::ordered_json out;
     out["volume"] = number_json(p.volume);
@@ -176,12 +178,14 @@ void run_mass(const MassArgs& a) {
     out["density"] = p.density;
     out["solid"] = a.solid;
     out["kind"] = std::string(solid->kind());
+    if (mesh) out["shells"] = mesh->shells();
     out["stack"] = a.stack.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(a.stack);
     std::cout << out.dump(2) << "\n";
   } else {
     std::ostringstream o;
-    o << a.solid << (a.stack.empty() ? "" : " deformed by " + a.stack) << " (" << solid->kind() << ", density "
-      << format_double(p.density) << ")\n";
+    o << a.solid << (a.stack.empty() ? "" : " deformed by " + a.stack) << " (" << solid->kind();
+    if (mesh) o << ", " << mesh->shells() << (mesh->shells() == 1 ? " shell" : " shells");
+    o << ", density " << format_double(p.density) << ")\n";
     o << "  volume            " << format_double(p.volume) << "\n";
     o << "  mass              " << format_double(p.mass) << "\n";
     o << "  centroid          " << point_text(p.centroid) << "\n";

@@ -291,11 +291,17 @@ void run_demo(const DemoArgs& a) {
   global.point_radius_px = 4.0;
   picture(*warped.solid, {global}, frame_box, a, file("3_handset.png"));
 
-  std::cout << "handset: volume " << format_double(mi.volume) << " mm^3 (+-" << format_double(mi.error_estimate * 100)
-            << "%; level set " << format_double(mg.volume) << ", mesh " << format_double(mw.report.volume_mesh) << ")\n"
-            << "  centroid " << format_double(mi.centroid.x()) << " " << format_double(mi.centroid.y()) << " "
-            << format_double(mi.centroid.z()) << " mm, principal moments " << format_double(mi.principal_moments[0]) << " "
-            << format_double(mi.principal_moments[1]) << " " << format_double(mi.principal_moments[2]) << " mm^5\n"
+  // The summary line is for people (8 significant digits, the estimate 2); mass.json keeps every digit.
+  const auto sig = [](double v, int digits = 8) {
+    std::ostringstream o;
+    o << std::setprecision(digits) << v;
+    return o.str();
+  };
+  std::cout << "handset: volume " << sig(mi.volume) << " mm^3 (+-" << sig(mi.error_estimate * 100, 2)
+            << "%; level set " << sig(mg.volume) << ", mesh " << sig(mw.report.volume_mesh) << ")\n"
+            << "  centroid " << sig(mi.centroid.x()) << " " << sig(mi.centroid.y()) << " "
+            << sig(mi.centroid.z()) << " mm, principal moments " << sig(mi.principal_moments[0]) << " "
+            << sig(mi.principal_moments[1]) << " " << sig(mi.principal_moments[2]) << " mm^5\n"
             << "  level set: " << warped.target_active_voxels << " voxels of " << format_double(a.voxel)
             << " mm; mesh: " << mw.report.triangles_out << " triangles, closed, manifold, outward, "
             << mw.report.self_intersections << " self-intersections\n";

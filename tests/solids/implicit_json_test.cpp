@@ -38,9 +38,10 @@ std::string error_of(const std::string& text, long* line = nullptr) {
   return "";
 }
 
-/// The example of docs/implicit-format.md, extracted from the page so the page cannot drift from the code.
-std::string documented_example() {
-  std::ifstream in(std::string(FFD_TEST_DATA_DIR) + "/../../docs/implicit-format.md");
+/// The first JSON example of a page of the repository (docs/implicit-format.md, README.md), extracted so the page
+/// cannot drift from the code.
+std::string documented_example(const std::string& page_path = "docs/implicit-format.md") {
+  std::ifstream in(std::string(FFD_TEST_DATA_DIR) + "/../../" + page_path);
   REQUIRE(in);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -53,6 +54,22 @@ std::string documented_example() {
 }
 
 }  // namespace
+
+TEST_CASE("implicit json: the README's example is the paper's bar with a hole", "[solids][implicit][io]") {
+  const ImplicitFunction f(parse_implicit(documented_example("README.md"), "README.md"));
+  const ImplicitShape bar = ImplicitShape::rounded_box(Vec3(90, 14, 9), 6);
+  const ImplicitShape hole = ImplicitShape::cylinder(4, 20).placed(RigidTransform::translate(Vec3(60, 0, 0)) *
+                                                                    RigidTransform::rotate(Vec3(1, 0, 0), 90));
+  const ImplicitFunction expected(ImplicitShape::combine(CsgOperation::Difference, {bar, hole}));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-100, 100);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p(u(rng), 0.2 * u(rng), 0.15 * u(rng));
+    CHECK(f.value(p) == Approx(expected.value(p)).margin(1e-12));
+  }
+  CHECK(f.value(Vec3(60, 0, 0)) > 0);  // in the hole
+  CHECK(f.value(Vec3(0, 0, 0)) < 0);   // in the bar
+}
 
 TEST_CASE("implicit json: the documented example describes the expected CSG function", "[solids][implicit][io]") {
   const ImplicitFunction f(parse_implicit(documented_example(), "implicit-format.md"));

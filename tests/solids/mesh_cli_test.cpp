@@ -126,6 +126,7 @@ TEST_CASE("mesh_cli: mass --json has the fields of CLI.md and matches the librar
   CHECK(j["principal_axes"].size() == 3);
   CHECK(j["method"] == "divergence_theorem_exact_gauss");
   CHECK(j["error_estimate"].get<double>() < 1e-12);
+  CHECK(j["shells"] == 3);  // shells.off: two boxes, one with a cavity
   // Deformed: the bent stack changes the volume; text output works too.
   const std::string bent = bent_stack();
   const Run d = run("mass " + q(kData + "freecad_part_bin.stl") + " --stack " + q(bent) + " --json");
@@ -134,6 +135,7 @@ TEST_CASE("mesh_cli: mass --json has the fields of CLI.md and matches the librar
   const Run t = run("mass " + q(kData + "freecad_part_bin.stl"));
   CHECK(t.code == 0);
   CHECK(t.out.find("volume") != std::string::npos);
+  CHECK(t.out.find("(mesh, 1 shell, density 1)") != std::string::npos);
 }
 
 TEST_CASE("mesh_cli: exit codes of mass, classify and warp", "[cli][mesh_cli]") {
