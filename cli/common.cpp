@@ -1,10 +1,9 @@
 #include "common.hpp"
 
 #include "ffd/io/atomic_file.hpp"
+#include "ffd/io/solid_file.hpp"
 
 #include <algorithm>
-#include <cctype>
-#include <filesystem>
 #include <cstdio>
 #include <iostream>
 
@@ -36,9 +35,7 @@ void add_grid_option(CLI::App* cmd, std::string& grid) {
 
 void check_grid_option(const std::string& solid_path, const std::string& grid) {
   if (grid.empty()) return;
-  std::string ext = std::filesystem::path(solid_path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".vdb") throw Failure(kExitUsage, "--grid applies to level sets (.vdb) only, not " + solid_path);
+  if (io::file_extension(solid_path) != ".vdb") throw Failure(kExitUsage, "--grid applies to level sets (.vdb) only, not " + solid_path);
 }
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }

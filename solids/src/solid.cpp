@@ -117,6 +117,15 @@ struct FitOutcome {
   bool undecided = false;
   double margin = std::numeric_limits<double>::infinity();
   Vec3 witness = Vec3::Zero();
+  /// One evaluated image point: outside, undecided (too close to show more) or inside by `margin`.
+  static FitOutcome at(double margin, const Vec3& witness, bool outside, bool undecided) {
+    FitOutcome o;
+    o.outside = outside;
+    o.undecided = undecided;
+    o.margin = margin;
+    o.witness = witness;
+    return o;
+  }
   void merge(const FitOutcome& o) {
     const auto rank = [](const FitOutcome& f) { return f.outside ? 2 : f.undecided ? 1 : 0; };
     if (rank(o) > rank(*this) || (rank(o) == rank(*this) && o.margin < margin)) {
@@ -127,6 +136,10 @@ struct FitOutcome {
     margin = std::min(margin, o.margin);
   }
 };
+
+double longest_edge(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::sqrt(std::max({(a - b).squaredNorm(), (b - c).squaredNorm(), (c - a).squaredNorm()}));
+}
 
 /// Image of a source point under stages [0, k).
 Vec3 map_prefix(const kernel::DeformationStack& stack, std::size_t k, Vec3 x) {
@@ -145,28 +158,17 @@ void check_triangle(const kernel::DeformationStack& stack, std::size_t k, double
     bool strict = true;
     const double mv = margin(y[v], strict);
     if (!strict) {
-      FitOutcome o;
-      o.outside = true;
-      o.margin = mv;
-      o.witness = y[v];
-      out.merge(o);
+      out.merge(FitOutcome::at(mv, y[v], true, false));
       return;
     }
     if (mv < m) m = mv, worst = v;
   }
-  const double edge = std::sqrt(std::max({(x[0] - x[1]).squaredNorm(), (x[1] - x[2]).squaredNorm(), (x[2] - x[0]).squaredNorm()}));
-  if (m > L * edge / std::sqrt(3.0)) {
-    FitOutcome o;
-    o.margin = m;
-    out.merge(o);
+  if (m > L * longest_edge(x[0], x[1], x[2]) / std::sqrt(3.0)) {
+    out.merge(FitOutcome::at(m, y[worst], false, false));
     return;
   }
   if (depth >= kFitMaxDepth || budget.fetch_sub(3) <= 0) {
-    FitOutcome o;
-    o.undecided = true;
-    o.margin = m;
-    o.witness = y[worst];
-    out.merge(o);
+    out.merge(FitOutcome::at(m, y[worst], false, true));
     return;
   }
   const Vec3 mx[3] = {0.5 * (x[0] + x[1]), 0.5 * (x[1] + x[2]), 0.5 * (x[2] + x[0])};
@@ -193,8 +195,7 @@ std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::Deforma
   const auto reach = [&](std::size_t i) {  // every point of item i is within reach(i) of its anchor (source space)
     if (!mesh) return cover.radius;
     const auto& t = mesh->triangles[i];
-    const Vec3 &a = mesh->vertices[t[0]], &b = mesh->vertices[t[1]], &c = mesh->vertices[t[2]];
-    return std::sqrt(std::max({(a - b).squaredNorm(), (b - c).squaredNorm(), (c - a).squaredNorm()}));
+    return longest_edge(mesh->vertices[t[0]], mesh->vertices[t[1]], mesh->vertices[t[2]]);
   };
   std::vector<StageFit> fits;
   for (std::size_t s = 0; s < stack.size(); ++s) {
@@ -224,12 +225,8 @@ std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::Deforma
       } else {
         for (std::size_t i = 0; i < items; ++i) {
           bool strict = true;
-          FitOutcome o;
-          o.margin = region(images[i], strict);
-          o.witness = images[i];
-          o.outside = !strict;
-          o.undecided = strict && !(o.margin > std::max(lip[i], 1.0) * cover.radius);
-          total.merge(o);
+          const double m = region(images[i], strict);
+          total.merge(FitOutcome::at(m, images[i], !strict, strict && !(m > std::max(lip[i], 1.0) * cover.radius)));
         }
       }
       f.fits = !total.outside && !total.undecided;
