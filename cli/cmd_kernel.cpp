@@ -177,6 +177,11 @@ void run_check(const CheckArgs& a) {
       s["jacobian_positive"] = r.jacobian_positive;
       s["injective"] = r.injective;
       s["boxes_examined"] = r.boxes_examined;
+      if (r.patch_pairs_examined > 0) {
+        s["boundary_embedding"] = {{"patches_examined", r.patches_examined},
+                                   {"patch_pairs_examined", r.patch_pairs_examined},
+                                   {"seconds", r.injectivity_seconds}};
+      }
       if (r.injectivity_witness) {
         s["injectivity_witness"] = {point_json(r.injectivity_witness->first), point_json(r.injectivity_witness->second)};
       }

@@ -6,6 +6,7 @@ add_library(ffd_kernel STATIC
   src/lattice.cpp
   src/lattice_batch.cpp
   src/certificate.cpp
+  src/boundary_embedding.cpp
   src/inverse.cpp
   src/stack.cpp
 )

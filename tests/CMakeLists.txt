@@ -2,7 +2,7 @@
 add_library(ffd_catch_main OBJECT main.cpp)
 target_link_libraries(ffd_catch_main PUBLIC Catch2::Catch2)
 
-add_library(ffd_test_support STATIC support/reference_ffd.cpp support/random_lattice.cpp)
+add_library(ffd_test_support STATIC support/reference_ffd.cpp support/random_lattice.cpp support/bent_lattices.cpp)
 target_include_directories(ffd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ffd_test_support PUBLIC ffd_kernel)
 

@@ -7,8 +7,14 @@
 // 2. Injectivity: a local lattice (rest layers on every face) has the identity as boundary map, so det J > 0
 //    makes it a bijection of the box. A global lattice is certified when ‖J A⁻¹ − I‖ ≤ k < 1 on the box for
 //    its least-squares affine part A (then |F(x)-F(x')| >= (1-k) σmin(A) |x-x'|); the entries of J A⁻¹ − I are
-//    Bernstein polynomials whose coefficient hulls bound the norm, refined by subdivision. If that fails, a
-//    search for two preimages of sampled boundary images may prove non-injectivity.
+//    Bernstein polynomials whose coefficient hulls bound the norm, refined by subdivision. That rule cannot
+//    hold once the frame turns by more than about 60 degrees (a 90-degree bend or twist), so when it fails the
+//    boundary-embedding rule runs (boundary_embedding.hpp): det J > 0 and an embedded boundary image make F
+//    injective on the box. It either proves the embedding, or finds two boundary points with one image
+//    (not_injective), or runs out of budget; then a search for two preimages of sampled boundary images may
+//    still prove non-injectivity. docs/certificates.md says which rule decides which case.
+#include "boundary_embedding.hpp"
+
 #include "ffd/kernel/lattice.hpp"
 
 #include <algorithm>
@@ -251,6 +257,40 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
     return rep;
   }
 
+  // The boundary embedding: proves injectivity for large bends and twists, or finds a boundary collision.
+  detail::EmbeddingOptions eo;
+  eo.max_pairs = options.max_patch_pairs;
+  detail::EmbeddingResult emb;
+  emb.detail = "boundary embedding not tried";
+  if (options.boundary_embedding) emb = detail::certify_boundary_embedding(lattice_, eo);
+  rep.patches_examined = emb.patches;
+  rep.patch_pairs_examined = emb.pairs_examined;
+  rep.injectivity_seconds = emb.seconds;
+  auto cost = [&emb] {
+    std::ostringstream os;
+    os << emb.pairs_examined << " patch pairs, " << emb.patches << " patches, " << emb.seconds * 1e3 << " ms";
+    return os.str();
+  };
+  if (emb.verdict == detail::EmbeddingVerdict::Embedded) {
+    rep.injective = true;
+    rep.verdict = Verdict::Valid;
+    rep.rule += "+boundary_embedding";
+    rep.detail = "the boundary's image is embedded (" + cost() + "), and det J > 0: injective on the box";
+    return rep;
+  }
+  if (emb.verdict == detail::EmbeddingVerdict::Collision) {
+    const Vec3 a = lattice_.frame().to_world(emb.witness_a), b = lattice_.frame().to_world(emb.witness_b);
+    rep.verdict = Verdict::NotInjective;
+    rep.injective = false;
+    rep.rule += "+boundary_embedding";
+    rep.injectivity_witness = std::make_pair(a, b);
+    std::ostringstream os;
+    os << "two boundary points map to the same image (" << lattice_.map_local(emb.witness_a).transpose() << "; "
+       << cost() << ")";
+    rep.detail = os.str();
+    return rep;
+  }
+
   // Look for a witness of non-injectivity: two preimages of one image of a boundary sample.
   const int ns = std::max(2, options.witness_samples);
   for (int face = 0; face < 6; ++face)
@@ -275,9 +315,12 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
         }
       }
   rep.verdict = Verdict::Undecided;
-  rep.rule += "+jacobian_near_affine(failed)+witness_search(none)";
+  rep.rule += options.boundary_embedding ? "+jacobian_near_affine(failed)+boundary_embedding(undecided)+witness_search(none)"
+                                         : "+jacobian_near_affine(failed)+witness_search(none)";
   rep.detail = "det J > 0 proven, but injectivity of this global lattice could not be decided: the near-affine "
-               "bound ||J A^-1 - I|| < 1 does not hold and no two preimages were found";
+               "bound ||J A^-1 - I|| < 1 does not hold, " +
+               (options.boundary_embedding ? emb.detail + " (" + cost() + ")" : emb.detail) +
+               ", and no two preimages were found";
   return rep;
 }
 

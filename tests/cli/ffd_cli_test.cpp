@@ -6,6 +6,7 @@
 #include "ffd/io/points_file.hpp"
 #include "ffd/io/stack_json.hpp"
 #include "ffd/kernel/lattice.hpp"
+#include "support/bent_lattices.hpp"
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
@@ -265,8 +266,42 @@ TEST_CASE("ffd check: a bar bent to overlap itself is not valid (exit 3)", "[cli
   ffd::io::write_stack(one_stage(bar.lattice), file("bar.json"));
   const Run r = run_ffd("check bar.json --json");
   CHECK(r.code == 3);
-  const std::string verdict = json::parse(r.out)["verdict"];
-  CHECK((verdict == "not_injective" || verdict == "undecided"));
+  const json j = json::parse(r.out);
+  CHECK(j["verdict"] == "not_injective");
+  // The boundary-embedding rule found two boundary points with one image, and says what it cost.
+  const json& s = j["stages"][0];
+  CHECK(contains(s["rule"].get<std::string>(), "boundary_embedding"));
+  REQUIRE(s["injectivity_witness"].size() == 2);
+  const auto point = [](const json& p) { return Vec3(p[0].get<double>(), p[1].get<double>(), p[2].get<double>()); };
+  const Vec3 a = point(s["injectivity_witness"][0]), b = point(s["injectivity_witness"][1]);
+  const double diam = bar.lattice.diameter();
+  CHECK((a - b).norm() > 1e-6 * diam);
+  CHECK((bar.lattice.map(a) - bar.lattice.map(b)).norm() <= 1e-10 * diam);
+  CHECK(s["boundary_embedding"]["patch_pairs_examined"].get<long>() > 0);
+}
+
+TEST_CASE("ffd check: bends and twists of 90 degrees and more are valid by the boundary embedding", "[cli][check]") {
+  for (const auto& [name, lattice] : {std::pair{std::string("bend90"), ffd::test::bent_bar(90.0)},
+                                      std::pair{std::string("bend330"), ffd::test::bent_bar(330.0)},
+                                      std::pair{std::string("twist360"), ffd::test::twisted_bar(360.0)}}) {
+    ffd::io::write_stack(one_stage(lattice, name), file(name + ".json"));
+    const Run r = run_ffd("check " + name + ".json --json");
+    CHECK(r.code == 0);
+    const json j = json::parse(r.out);
+    CHECK(j["verdict"] == "valid");
+    const json& s = j["stages"][0];
+    CHECK(s["rule"] == "bernstein_coefficients+boundary_embedding");
+    CHECK(s["injective"] == true);
+    CHECK(s["boundary_embedding"]["patches_examined"].get<long>() >= 6);
+    CHECK(s["boundary_embedding"]["patch_pairs_examined"].get<long>() > 0);
+    CHECK(s["boundary_embedding"]["seconds"].get<double>() >= 0.0);
+    // Text: one line says which rule proved injectivity and what it cost.
+    const Run text = run_ffd("check " + name + ".json");
+    CHECK(text.code == 0);
+    CHECK(contains(text.out, "rule: bernstein_coefficients+boundary_embedding; injective: yes"));
+    CHECK(contains(text.out, "the boundary's image is embedded ("));
+    CHECK(contains(text.out, "patch pairs"));
+  }
 }
 
 TEST_CASE("ffd check: a global affine scaling is valid, and a two-stage stack reports both stages", "[cli][check]") {

@@ -330,17 +330,20 @@ TEST_CASE("certificate: a global lattice bent so its image overlaps itself is no
 }
 
 TEST_CASE("certificate: not_injective answers carry a genuine witness", "[kernel][certificate]") {
-  // Global lattices with 15%-40% of a cell: det J mostly positive, the near-affine rule mostly fails, so the
-  // default witness search runs; random lattices like these are almost always injective, so any
-  // not_injective answer must be backed by a real pair of points.
+  // Global lattices with 15%-40% of a cell: det J mostly positive, the near-affine rule mostly fails. The
+  // boundary-embedding rule decides nearly all of them, so it is switched off here to exercise the
+  // two-preimage witness search that remains its fallback; random lattices like these are almost always
+  // injective, so any not_injective answer must be backed by a real pair of points.
   Rng rng(306);
   int searched = 0;
+  CertifyOptions options;
+  options.boundary_embedding = false;
   for (int trial = 0; trial < 24; ++trial) {
     const BernsteinLattice lat = ffd::test::random_global_lattice(rng, ffd::test::random_frame(rng),
                                                                   ffd::test::random_degree(rng, 2, 3),
                                                                   ffd::test::uniform(rng, 0.15, 0.4));
     const ReferenceLattice ref(lat);
-    const ValidityReport rep = BernsteinStage(lat).certify();
+    const ValidityReport rep = BernsteinStage(lat).certify(options);
     const Sampled s = dense_sample(ref, 6, 50, rng);
     INFO("trial " << trial << " verdict " << ffd::kernel::to_string(rep.verdict) << " rule " << rep.rule);
     check_sound(rep, s, ref);

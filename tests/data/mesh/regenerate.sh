@@ -16,6 +16,7 @@ scad open_box.scad open_box.stl asciistl
 scad nonmanifold.scad nonmanifold.stl asciistl
 scad rounded.scad rounded_ascii.stl asciistl
 scad rounded.scad rounded_bin.stl binstl
+scad strap.scad strap_bin.stl binstl
 # freecadcmd exits 0 even when the script raised: check the outputs exist.
 rm -f freecad_part*.stl freecad_part.obj freecad_part.ply freecad_part.off freecad_part.txt
 FFD_OUT="$PWD" freecadcmd freecad_part.py > /dev/null 2>&1 || true

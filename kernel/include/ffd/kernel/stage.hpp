@@ -39,6 +39,11 @@ struct CertifyOptions {
   int max_folds = 16;
   /// Number of boundary samples per face edge used to look for a witness of non-injectivity.
   int witness_samples = 12;
+  /// Run the boundary-embedding rule for global stages the near-affine rule does not decide (off: the
+  /// certificate as it was before that rule existed, for comparisons).
+  bool boundary_embedding = true;
+  /// Budget of the boundary-embedding rule: sub-patch pairs examined before `undecided`.
+  long max_patch_pairs = 2'000'000;
 };
 
 /// The report of a check (DESIGN.md §2): data, not prose.
@@ -50,7 +55,7 @@ struct ValidityReport {
   double min_det_found = std::numeric_limits<double>::infinity();
   std::vector<Fold> folds;
   /// Which rule decided: e.g. "bernstein_coefficients", "subdivision", "rest_boundary",
-  /// "jacobian_near_affine", "witness_two_preimages", or what was tried when undecided.
+  /// "jacobian_near_affine", "boundary_embedding", "witness_two_preimages", or what was tried when undecided.
   std::string rule;
   /// Free text for people: why undecided, which bound was reached.
   std::string detail;
@@ -62,6 +67,11 @@ struct ValidityReport {
   bool injective = false;
   /// For not_injective: two distinct inputs with the same image.
   std::optional<std::pair<Vec3, Vec3>> injectivity_witness;
+  /// Cost of the boundary-embedding rule when it ran (global stages the near-affine rule did not decide): face
+  /// sub-patches made, sub-patch pairs examined, and wall time in seconds. All 0 when it did not run.
+  long patches_examined = 0;
+  long patch_pairs_examined = 0;
+  double injectivity_seconds = 0.0;
 };
 
 enum class InverseStatus {
