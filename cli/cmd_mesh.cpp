@@ -46,7 +46,8 @@ CLI::App* lattice_parent(CLI::App& app) {
   return lattice;
 }
 
-/// Progress on stderr, only when it is a terminal (CLI.md); one update per percent.
+/// Progress on stderr, only when it is a terminal (CLI.md); one update per percent. The libraries call it from
+/// this (the calling) thread only (ffd/kernel/progress.hpp), so its state needs no lock.
 solids::ProgressFn terminal_progress(const std::string& what) {
   if (!stderr_is_terminal()) return {};
   auto last = std::make_shared<int>(-1);

@@ -24,7 +24,7 @@ enum class EmbeddingVerdict { Embedded, Collision, Undecided };
 
 struct EmbeddingOptions {
   /// Sub-patch pairs examined before answering undecided.
-  long max_pairs = 2'000'000;
+  long max_pairs = 1'000'000;
   /// Halvings of one face patch along one path.
   int max_depth = 30;
   /// Gauss-Newton witness searches before giving up on finding a collision.

@@ -3,6 +3,7 @@
 #include "ffd/solids/mesh_mass.hpp"
 
 #include "ffd/kernel/bernstein.hpp"
+#include "ffd/kernel/progress.hpp"
 #include "ffd/solids/mesh_quadrature.hpp"
 
 #include <Eigen/Geometry>
@@ -102,29 +103,6 @@ Moments to_moments(const Sums& s) {
   mo.m2 /= 5.0;
   return mo;
 }
-
-// ---------------------------------------------------------------------------------------------------------------
-// Progress and cancellation from a parallel loop: only the calling thread calls the user's hook.
-
-class Progress {
- public:
-  Progress(const ProgressFn& fn, std::size_t total) : fn_(fn), total_(std::max<std::size_t>(total, 1)),
-                                                      caller_(std::this_thread::get_id()) {}
-  void advance(std::size_t k) {
-    const std::size_t done = done_.fetch_add(k) + k;
-    if (fn_ && std::this_thread::get_id() == caller_) {
-      if (!fn_(std::min(1.0, double(done) / double(total_)))) cancelled_ = true;
-    }
-  }
-  bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
-
- private:
-  const ProgressFn& fn_;
-  std::size_t total_;
-  std::thread::id caller_;
-  std::atomic<std::size_t> done_{0};
-  std::atomic<bool> cancelled_{false};
-};
 
 // ---------------------------------------------------------------------------------------------------------------
 // Clipping a triangle (stu coordinates of a box) into the part inside [0,1]^3 and convex parts outside.
@@ -949,7 +927,7 @@ MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::Defo
   report.triangles = mesh.triangles.size();
   const Vec3 r = reference_point(mesh, stack);
   report.reference_point = r;
-  Progress progress(options.progress, mesh.triangles.size());
+  kernel::ProgressReporter progress(options.progress, mesh.triangles.size());
   constexpr std::size_t kGrain = 512;
 
   // Exact path: no stage, or one stage with a polynomial piece whose net the stage reproduces.

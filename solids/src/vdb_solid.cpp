@@ -268,8 +268,8 @@ MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, 
   };
   tbb::combinable<Acc> parts;
   const std::size_t total_items = cubes.size() + leaves.size();
-  std::atomic<std::size_t> done{0};
-  std::atomic<bool> cancelled{false};
+  // Workers count their work; the hook runs on this thread only (kernel/progress.hpp).
+  kernel::ProgressReporter progress(options.progress, total_items);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cubes.size(), 16), [&](const auto& r) {
     Acc& acc = parts.local();
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
@@ -284,10 +284,10 @@ MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, 
       acc.a += mo;
       acc.b += mo;
     }
-    done += r.size();
+    progress.advance(r.size());
   });
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 8), [&](const auto& r) {
-    if (cancelled) return;
+    if (progress.cancelled()) return;
     Acc& acc = parts.local();
     auto va = g.getConstAccessor();
     for (std::size_t l = r.begin(); l != r.end(); ++l) {
@@ -329,10 +329,9 @@ MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, 
         }
       }
     }
-    const std::size_t d = (done += r.size());
-    if (options.progress && !options.progress(double(d) / double(std::max<std::size_t>(1, total_items)))) cancelled = true;
+    progress.advance(r.size());
   });
-  if (cancelled) throw Cancelled();
+  progress.throw_if_cancelled();
   Acc total;
   parts.combine_each([&](const Acc& p) {
     total.a += p.a;

@@ -56,7 +56,6 @@ struct Stretch {
   double widen = 0.0;  // largest widening of the band-edge images, voxels
 };
 
-bool report(const ProgressFn& progress, double f) { return !progress || progress(f); }
 
 /// First-order Eikonal update of a voxel from the smallest |value| of its active neighbours along each axis
 /// (m, any order; infinity where an axis has none), as in fast marching: the d >= every m used solving
@@ -161,11 +160,13 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   openvdb::tree::LeafManager<const FloatTree> sleaves(stree);
   tbb::combinable<MaskTree> masks;
   tbb::combinable<Stretch> stretches;
-  std::atomic<bool> cancelled{false};
+  // Progress: 0-10% the forward image, 10-70% the resampling, then renormalisation; the hook runs on this
+  // thread only (kernel/progress.hpp).
+  kernel::ProgressReporter image_progress(options.progress, sleaves.leafCount(), 0.0, 0.1);
   // Source voxels within 1.5 voxels of the band's edge carry the band's boundary; their images are widened.
   const float edge_value = static_cast<float>((w - 1.5) * source.voxel_size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sleaves.leafCount(), 4), [&](const auto& r) {
-    if (cancelled) return;
+    if (image_progress.cancelled()) return;
     MaskTree& mask = masks.local();
     openvdb::tree::ValueAccessor<MaskTree> macc(mask);
     Stretch& st = stretches.local();
@@ -215,10 +216,9 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
             for (int k = clo.z(); k <= chi.z(); ++k) macc.setValueOn(Coord(i, j, k));
       }
     }
-    if (!report(options.progress, 0.1 * double(r.end()) / double(std::max<std::size_t>(1, sleaves.leafCount()))))
-      cancelled = true;
+    image_progress.advance(r.size());
   });
-  if (cancelled) throw Cancelled();
+  image_progress.throw_if_cancelled();
   MaskTree mask;
   masks.combine_each([&](const MaskTree& m) { mask.topologyUnion(m); });
   Stretch stretch;
@@ -253,8 +253,9 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     for (std::size_t i = 0; i < stack.size(); ++i) diameter = std::max(diameter, stack.stage(i).diameter());
     if (diameter > 0.0) inverse_options.tolerance_rel = std::max(1e-15, options.inverse_tolerance_voxels * source.voxel_size() / diameter);
   }
+  kernel::ProgressReporter sample_progress(options.progress, tleaves.leafCount(), 0.1, 0.6);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tleaves.leafCount(), 2), [&](const auto& r) {
-    if (cancelled) return;
+    if (sample_progress.cancelled()) return;
     auto sacc = src.getConstAccessor();
     std::vector<double> pts(3 * 512), pre(3 * 512);
     std::vector<kernel::InverseStatus> status(512);
@@ -285,10 +286,9 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
         }
       }
     }
-    if (!report(options.progress, 0.1 + 0.6 * double(r.end()) / double(std::max<std::size_t>(1, tleaves.leafCount()))))
-      cancelled = true;
+    sample_progress.advance(r.size());
   });
-  if (cancelled) throw Cancelled();
+  sample_progress.throw_if_cancelled();
   result.inverse_failures = failures;
   tbb::combinable<std::vector<Coord>> band_edges;  // voxels with a face neighbour off the band (step 3)
   {
@@ -383,7 +383,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
   }
   out->setGridClass(openvdb::GRID_LEVEL_SET);
   out->setName(src.getName());
-  if (!report(options.progress, 1.0)) throw Cancelled();
+  if (options.progress && !options.progress(1.0)) throw Cancelled();
   result.solid = make_vdb_solid(out);
   result.target_active_voxels = result.solid->active_voxels();
   result.seconds = elapsed();

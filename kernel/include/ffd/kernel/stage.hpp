@@ -43,7 +43,7 @@ struct CertifyOptions {
   /// certificate as it was before that rule existed, for comparisons).
   bool boundary_embedding = true;
   /// Budget of the boundary-embedding rule: sub-patch pairs examined before `undecided`.
-  long max_patch_pairs = 2'000'000;
+  long max_patch_pairs = 1'000'000;
 };
 
 /// The report of a check (DESIGN.md §2): data, not prose.

@@ -4,6 +4,7 @@
 // Sign convention (stated once, OpenVDB's): signed distance is negative inside.
 #pragma once
 
+#include "ffd/kernel/progress.hpp"
 #include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/types.hpp"
 
@@ -62,14 +63,11 @@ struct Moments {
 /// Volume, centroid, central inertia, principal moments and axes from raw moments and a density.
 MassProperties mass_properties_from_moments(const Moments& moments, double density);
 
-/// Progress and cancellation hook for long operations: called with a fraction in [0,1]; return false to
-/// cancel (the operation then throws Cancelled). May be empty.
-using ProgressFn = std::function<bool(double fraction)>;
-
-class Cancelled : public std::runtime_error {
- public:
-  Cancelled() : std::runtime_error("cancelled") {}
-};
+/// Progress and cancellation hook for long operations (ffd/kernel/progress.hpp): called with a fraction in
+/// [0,1], only from the thread that started the operation; return false to cancel (the operation then throws
+/// Cancelled). May be empty.
+using kernel::Cancelled;
+using kernel::ProgressFn;
 
 struct MassOptions {
   double density = 1.0;
