@@ -12,7 +12,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(FFD_NATIVE "Tune for this machine (-march=native, 512-bit vectors); the binaries then need its CPU" ON)
+# Off by default: the default build runs on any x86-64 and the evaluation core picks its SIMD target at run time
+# (kernel/src/bernstein/eval.cpp, docs/simd.md). FFD_NATIVE compiles everything else for this machine as well.
+option(FFD_NATIVE "Tune for this machine (-march=native, 512-bit vectors); the binaries then need its CPU" OFF)
 option(FFD_BUILD_TESTS "Build the Catch2 tests" ON)
 option(FFD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(FFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -22,7 +24,9 @@ if(FFD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   set(FFD_FUZZ OFF)
 endif()
 
-# Every TU gets the same ISA flags: Eigen's fixed-size types must agree across translation units.
+# Every TU gets the same ISA flags: Eigen's fixed-size types must agree across translation units. The evaluation
+# core's per-target code uses no Eigen (it is compiled per function, with Highway's target attributes), so the
+# default build keeps one baseline for every Eigen type.
 if(FFD_NATIVE)
   add_compile_options(-march=native -mprefer-vector-width=512)
   # GCC 12's SLP vectoriser miscompiles Eigen 2-vector code with AVX-512VL: (a.normalized() +
@@ -67,6 +71,8 @@ find_package(CLI11 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(PNG REQUIRED)
+# Highway (libhwy-dev 1.0.3): the evaluation core's SIMD code for every target, chosen at run time.
+find_package(hwy 1.0 REQUIRED)
 
 add_subdirectory(kernel)
 add_subdirectory(solids)

@@ -8,8 +8,16 @@ add_library(ffd_kernel STATIC
   src/certificate.cpp
   src/inverse.cpp
   src/stack.cpp
+  src/bernstein/eval.cpp
 )
 target_include_directories(ffd_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ffd_kernel PUBLIC Eigen3::Eigen TBB::tbb)
+target_link_libraries(ffd_kernel PUBLIC Eigen3::Eigen TBB::tbb PRIVATE hwy::hwy)
+# The evaluation core re-includes itself once per SIMD target (Highway's foreach_target): its path from src/.
+target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Targets the core is not compiled for: SSSE3 (processors with SSSE3 but not SSE4.1 are rare; they run the
+# baseline) and SVE (Highway's scalable vectors cannot be held in the core's arrays; aarch64 runs NEON).
+set(FFD_HWY_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)"
+    CACHE INTERNAL "Highway target policy shared by the core and the benchmark reference")
+set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-O3" COMPILE_DEFINITIONS "${FFD_HWY_DEFINITIONS}")
 # The batch kernels are written as fixed-width lane loops for the vectoriser.
 set_source_files_properties(src/lattice_batch.cpp src/inverse.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -22,8 +22,6 @@ void check_degree(const Degree& d) {
     }
 }
 
-constexpr int kMaxBasis = kMaxDegree + 1;
-
 }  // namespace
 
 int RestLayers::min_continuity() const {
@@ -38,6 +36,7 @@ BernsteinLattice::BernsteinLattice(const Frame& frame, const Degree& degree) : f
   for (int i = 0; i <= degree[0]; ++i)
     for (int j = 0; j <= degree[1]; ++j)
       for (int k = 0; k <= degree[2]; ++k) points_[index(i, j, k)] = rest_position(i, j, k);
+  rebuild_nets();
 }
 
 BernsteinLattice::BernsteinLattice(const Frame& frame, const Degree& degree, std::vector<Vec3> control_points)
@@ -58,6 +57,24 @@ BernsteinLattice::BernsteinLattice(const Frame& frame, const Degree& degree, std
          << ") is not finite";
       throw InvalidArgument(os.str());
     }
+  rebuild_nets();
+}
+
+void BernsteinLattice::rebuild_nets() {
+  // A new net, never an edit of the shared one: copies of the lattice keep reading theirs.
+  auto nets = std::make_shared<Nets>();
+  nets->d = bernstein::LaneNet<double>(frame_, degree_, points_);
+  nets->f = bernstein::LaneNet<float>(frame_, degree_, points_);
+  nets_ = std::move(nets);
+}
+
+template <>
+const bernstein::LaneNet<double>& BernsteinLattice::lane_net<double>() const {
+  return nets_->d;
+}
+template <>
+const bernstein::LaneNet<float>& BernsteinLattice::lane_net<float>() const {
+  return nets_->f;
 }
 
 void BernsteinLattice::set_control_point(int i, int j, int k, const Vec3& p) {
@@ -65,6 +82,7 @@ void BernsteinLattice::set_control_point(int i, int j, int k, const Vec3& p) {
   if (i < 0 || j < 0 || k < 0 || i > degree_[0] || j > degree_[1] || k > degree_[2])
     throw InvalidArgument("lattice: control point index out of range");
   points_[index(i, j, k)] = p;
+  rebuild_nets();
 }
 
 Vec3 BernsteinLattice::rest_position(int i, int j, int k) const {
@@ -72,21 +90,8 @@ Vec3 BernsteinLattice::rest_position(int i, int j, int k) const {
 }
 
 Vec3 BernsteinLattice::map_local(const Vec3& stu) const {
-  double bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis];
-  bernstein_basis(degree_[0], stu[0], bs);
-  bernstein_basis(degree_[1], stu[1], bt);
-  bernstein_basis(degree_[2], stu[2], bu);
-  Vec3 f = Vec3::Zero();
-  const Vec3* p = points_.data();
-  for (int i = 0; i <= degree_[0]; ++i) {
-    Vec3 a = Vec3::Zero();
-    for (int j = 0; j <= degree_[1]; ++j) {
-      Vec3 q = Vec3::Zero();
-      for (int k = 0; k <= degree_[2]; ++k) q += bu[k] * *p++;
-      a += bt[j] * q;
-    }
-    f += bs[i] * a;
-  }
+  Vec3 f;
+  bernstein::evaluate_point(nets_->d.view(), stu.data(), f.data(), nullptr);
   return f;
 }
 
@@ -97,33 +102,10 @@ Vec3 BernsteinLattice::map(const Vec3& x) const {
 }
 
 void BernsteinLattice::map_and_local_derivatives(const Vec3& stu, Vec3& y, Mat3& D) const {
-  double bs[kMaxBasis], bt[kMaxBasis], bu[kMaxBasis], ds[kMaxBasis], dt[kMaxBasis], du[kMaxBasis];
-  bernstein_basis_and_derivative(degree_[0], stu[0], bs, ds);
-  bernstein_basis_and_derivative(degree_[1], stu[1], bt, dt);
-  bernstein_basis_and_derivative(degree_[2], stu[2], bu, du);
-  Vec3 f = Vec3::Zero(), fs = Vec3::Zero(), ft = Vec3::Zero(), fu = Vec3::Zero();
-  const Vec3* p = points_.data();
-  for (int i = 0; i <= degree_[0]; ++i) {
-    Vec3 a = Vec3::Zero(), at = Vec3::Zero(), au = Vec3::Zero();
-    for (int j = 0; j <= degree_[1]; ++j) {
-      Vec3 q = Vec3::Zero(), qu = Vec3::Zero();
-      for (int k = 0; k <= degree_[2]; ++k, ++p) {
-        q += bu[k] * *p;
-        qu += du[k] * *p;
-      }
-      a += bt[j] * q;
-      at += dt[j] * q;
-      au += bt[j] * qu;
-    }
-    f += bs[i] * a;
-    fs += ds[i] * a;
-    ft += bs[i] * at;
-    fu += bs[i] * au;
-  }
-  y = f;
-  D.col(0) = fs;
-  D.col(1) = ft;
-  D.col(2) = fu;
+  double d[9];
+  bernstein::evaluate_point(nets_->d.view(), stu.data(), y.data(), d);
+  for (int c = 0; c < 3; ++c)
+    for (int a = 0; a < 3; ++a) D(c, a) = d[3 * c + a];
 }
 
 Mat3 BernsteinLattice::local_derivatives(const Vec3& stu) const {

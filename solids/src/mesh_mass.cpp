@@ -3,6 +3,7 @@
 #include "ffd/solids/mesh_mass.hpp"
 
 #include "ffd/kernel/bernstein.hpp"
+#include "ffd/kernel/bernstein/eval.hpp"
 #include "ffd/solids/mesh_quadrature.hpp"
 
 #include <Eigen/Geometry>
@@ -37,7 +38,8 @@ constexpr double kRoundingUlps = 16.0;
 /// The recovered net must reproduce the stage's map to this fraction of the sub-box image's size, or the
 /// stage is not the polynomial it claims to be and the adaptive path is used instead.
 constexpr double kNetCheckTolerance = 1e-9;
-/// Lanes of the vectorised integrand loops (one AVX-512 register of doubles).
+/// Partial sums per moment in the integrand loop (independent accumulators: shorter rounding chains, and loops the
+/// compiler vectorises on any target).
 constexpr int kLanes = 8;
 /// Quadrature points gathered before a batch evaluation.
 constexpr int kBatch = 1024;
@@ -252,9 +254,12 @@ class LocalPolynomial {
   // Bound of the volume integrand over the sub-box (A_0 of the volume family).
   double volume_integrand_bound() const { return a0_volume_; }
 
-  // y~ and the columns of dy/dsigma at kLanes points.
-  void eval(const double* s, const double* t, const double* u, double (&y)[3][kLanes], double (&ds)[3][kLanes],
-            double (&dt)[3][kLanes], double (&du)[3][kLanes], std::vector<double>& scratch) const;
+  // y~ at n points (f[c * stride + p]) and dy~/dsigma (d[(3c + a) * stride + p]), by the evaluation core.
+  // Called from TBB workers: read-only.
+  void eval(const double* s, const double* t, const double* u, std::size_t n, double* f, double* d,
+            std::size_t stride) const {
+    kernel::bernstein::evaluate_local(lane_net_.view(), s, t, u, n, f, d, stride);
+  }
 
  private:
   void compute_thresholds();
@@ -263,135 +268,11 @@ class LocalPolynomial {
   kernel::Degree deg_{1, 1, 1};
   Vec3 lo_, inv_ext_;
   std::array<std::vector<double>, 3> net_;  // y~ control net per component, k fastest
+  kernel::bernstein::LaneNet<double> lane_net_;  // the same net for the evaluation core
   std::array<int, 8> exact_{};
   std::array<std::vector<double>, 8> thresholds_;
   double a0_volume_ = 0.0;
 };
-
-// One vector of kLanes doubles (GCC/Clang vector extension: a single AVX-512 register here, split into
-// narrower operations elsewhere), so the lane loops below are SIMD by construction.
-typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
-
-inline Lanes load_lanes(const double* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store_lanes(double* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
-
-// Bernstein basis values and derivatives of degree n at kLanes points: b[i], db[i] for i = 0..n.
-inline void basis_lanes(int n, const Lanes& x, Lanes* b, Lanes* db) {
-  const Lanes one = x - x + 1.0;
-  const Lanes xm = one - x;
-  b[0] = one;
-  for (int d = 1; d < n; ++d) {  // degree n-1 first
-    Lanes saved = one - one;
-    for (int i = 0; i < d; ++i) {
-      const Lanes tmp = b[i];
-      b[i] = saved + xm * tmp;
-      saved = x * tmp;
-    }
-    b[d] = saved;
-  }
-  const double nn = n;
-  db[0] = -nn * b[0];
-  for (int i = 1; i < n; ++i) db[i] = nn * (b[i - 1] - b[i]);
-  db[n] = nn * b[n - 1];
-  Lanes saved = one - one;
-  for (int i = 0; i < n; ++i) {
-    const Lanes tmp = b[i];
-    b[i] = saved + xm * tmp;
-    saved = x * tmp;
-  }
-  b[n] = saved;
-}
-
-// The contraction of eval(): degrees as template parameters (L, M, N > 0, unrolled by the compiler) for the
-// common low degrees, or 0 for "read them at run time".
-template <int kL, int kM, int kN>
-void eval_net(const kernel::Degree& deg, const std::array<std::vector<double>, 3>& net, const double* s,
-              const double* t, const double* u, double (&y)[3][kLanes], double (&ds)[3][kLanes],
-              double (&dt)[3][kLanes], double (&du)[3][kLanes], std::vector<double>& scratch) {
-  const int L = kL ? kL : deg[0], M = kM ? kM : deg[1], N = kN ? kN : deg[2];
-  // Scratch (in units of Lanes): bases 2 (L+M+N+3); Q, Qu: 3 (L+1)(M+1) each; R, Rt, Ru: 3 (L+1) each.
-  const std::size_t nb = std::size_t(L + M + N + 3), nq = std::size_t(L + 1) * (M + 1) * 3, nr = std::size_t(L + 1) * 3;
-  const std::size_t need = (2 * nb + 2 * nq + 3 * nr + 1) * kLanes;
-  if (scratch.size() < need) scratch.resize(need);
-  // Align to a whole Lanes (the vector is double-aligned; step to the next 64-byte boundary).
-  auto addr = reinterpret_cast<std::uintptr_t>(scratch.data());
-  Lanes* base = reinterpret_cast<Lanes*>((addr + sizeof(Lanes) - 1) / sizeof(Lanes) * sizeof(Lanes));
-  Lanes* bs = base;
-  Lanes* bt = bs + (L + 1);
-  Lanes* bu = bt + (M + 1);
-  Lanes* dbs = base + nb;
-  Lanes* dbt = dbs + (L + 1);
-  Lanes* dbu = dbt + (M + 1);
-  Lanes* Q = base + 2 * nb;
-  Lanes* Qu = Q + nq;
-  Lanes* R = Qu + nq;
-  Lanes* Rt = R + nr;
-  Lanes* Ru = Rt + nr;
-  basis_lanes(L, load_lanes(s), bs, dbs);
-  basis_lanes(M, load_lanes(t), bt, dbt);
-  basis_lanes(N, load_lanes(u), bu, dbu);
-  const Lanes zero = bs[0] - bs[0];
-  // Q_ij = sum_k B_k(u) P_ijk and its u-derivative.
-  for (int ij = 0; ij < (L + 1) * (M + 1); ++ij) {
-    for (int c = 0; c < 3; ++c) {
-      const double* P = net[c].data() + std::size_t(ij) * (N + 1);
-      Lanes q = zero, qu = zero;
-      for (int k = 0; k <= N; ++k) {
-        q += bu[k] * P[k];
-        qu += dbu[k] * P[k];
-      }
-      Q[ij * 3 + c] = q;
-      Qu[ij * 3 + c] = qu;
-    }
-  }
-  // R_i = sum_j B_j(t) Q_ij, with t- and u-derivatives.
-  for (int i = 0; i <= L; ++i) {
-    for (int c = 0; c < 3; ++c) {
-      Lanes r = zero, rt = zero, ru = zero;
-      for (int j = 0; j <= M; ++j) {
-        const Lanes q = Q[(i * (M + 1) + j) * 3 + c];
-        r += bt[j] * q;
-        rt += dbt[j] * q;
-        ru += bt[j] * Qu[(i * (M + 1) + j) * 3 + c];
-      }
-      R[i * 3 + c] = r;
-      Rt[i * 3 + c] = rt;
-      Ru[i * 3 + c] = ru;
-    }
-  }
-  for (int c = 0; c < 3; ++c) {
-    Lanes vy = zero, vs = zero, vt = zero, vu = zero;
-    for (int i = 0; i <= L; ++i) {
-      vy += bs[i] * R[i * 3 + c];
-      vs += dbs[i] * R[i * 3 + c];
-      vt += bs[i] * Rt[i * 3 + c];
-      vu += bs[i] * Ru[i * 3 + c];
-    }
-    store_lanes(y[c], vy);
-    store_lanes(ds[c], vs);
-    store_lanes(dt[c], vt);
-    store_lanes(du[c], vu);
-  }
-}
-
-void LocalPolynomial::eval(const double* s, const double* t, const double* u, double (&y)[3][kLanes],
-                           double (&ds)[3][kLanes], double (&dt)[3][kLanes], double (&du)[3][kLanes],
-                           std::vector<double>& scratch) const {
-  // Unrolled instances for equal degrees 1..3 (the usual lattices), the generic loop otherwise.
-  if (deg_[0] == deg_[1] && deg_[1] == deg_[2]) {
-    switch (deg_[0]) {
-      case 1: return eval_net<1, 1, 1>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
-      case 2: return eval_net<2, 2, 2>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
-      case 3: return eval_net<3, 3, 3>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
-      default: break;
-    }
-  }
-  eval_net<0, 0, 0>(deg_, net_, s, t, u, y, ds, dt, du, scratch);
-}
 
 std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage, const kernel::PolynomialPiece& piece,
                                                       const Vec3& lo, const Vec3& hi, const Vec3& r) {
@@ -464,6 +345,11 @@ std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage
         const Vec3 p0 = sigma_to_world(Vec3(double(i) / L, double(j) / M, double(k) / N));
         for (int c = 0; c < 3; ++c) lp.net_[c][id] = (p0[c] - r[c]) + disp[c][id];
       }
+  {
+    std::vector<Vec3> points(count);
+    for (std::size_t id = 0; id < count; ++id) points[id] = Vec3(lp.net_[0][id], lp.net_[1][id], lp.net_[2][id]);
+    lp.lane_net_ = kernel::bernstein::LaneNet<double>(lp.deg_, points);
+  }
 
   // Check the net against the stage at a few points of the sub-box (deterministic).
   std::mt19937_64 rng(12345);
@@ -478,15 +364,14 @@ std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage
     }
     image_size = (hi_img - lo_img).norm();
   }
-  std::vector<double> scratch;
   double s[kLanes], t[kLanes], u[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     s[l] = 0.05 + 0.9 * uni(rng);
     t[l] = 0.05 + 0.9 * uni(rng);
     u[l] = 0.05 + 0.9 * uni(rng);
   }
-  double ye[3][kLanes], ds[3][kLanes], dt[3][kLanes], du[3][kLanes];
-  lp.eval(s, t, u, ye, ds, dt, du, scratch);
+  double ye[3][kLanes];
+  lp.eval(s, t, u, kLanes, &ye[0][0], nullptr, kLanes);
   for (int l = 0; l < kLanes; ++l) {
     const Vec3 yt = stage.map(sigma_to_world(Vec3(s[l], t[l], u[l]))) - r;
     const Vec3 yn(ye[0][l], ye[1][l], ye[2][l]);
@@ -626,20 +511,24 @@ struct ExactContext {
   std::array<const TriangleRule*, kMaxTriangleRuleDegree + 1> rules{};
 };
 
-// Point buffer of the lattice part, evaluated in batches.
+// Point buffer of the lattice part, evaluated in batches; y~ and its derivatives land in f and d.
 struct Batch {
   std::vector<double> s, t, u, w, ns, nt, nu;
+  std::vector<double> f, d;  // 3 and 9 rows of `stride` values
   int n = 0;
-  int capacity = 0;  // points gathered before an evaluation; the arrays hold a lane more for padding
-  std::vector<double> scratch;
+  int capacity = 0;  // points gathered before an evaluation; the arrays hold kLanes more for padding
+  std::size_t stride = 0;
   explicit Batch(int largest_rule) : capacity(std::max(kBatch, largest_rule)) {
-    for (auto* v : {&s, &t, &u, &w, &ns, &nt, &nu}) v->resize(capacity + kLanes);
+    stride = static_cast<std::size_t>(capacity + kLanes);
+    for (auto* v : {&s, &t, &u, &w, &ns, &nt, &nu}) v->resize(stride);
+    f.resize(3 * stride);
+    d.resize(9 * stride);
   }
 };
 
 void flush(const LocalPolynomial& lp, Batch& b, Sums& sums) {
   if (b.n == 0) return;
-  // Pad to a whole number of lanes with zero-weight copies of the last point.
+  // Pad to a whole number of kLanes with zero-weight copies of the last point.
   const int padded = (b.n + kLanes - 1) / kLanes * kLanes;
   for (int i = b.n; i < padded; ++i) {
     b.s[i] = b.s[b.n - 1];
@@ -648,44 +537,41 @@ void flush(const LocalPolynomial& lp, Batch& b, Sums& sums) {
     b.w[i] = 0.0;
     b.ns[i] = b.nt[i] = b.nu[i] = 0.0;
   }
-  Lanes acc[11];
-  for (Lanes& v : acc) v = load_lanes(b.w.data()) * 0.0;
-  double y[3][kLanes], ds[3][kLanes], dt[3][kLanes], du[3][kLanes];
+  lp.eval(b.s.data(), b.t.data(), b.u.data(), static_cast<std::size_t>(padded), b.f.data(), b.d.data(), b.stride);
+  const std::size_t S = b.stride;
+  const double* Y = b.f.data();
+  const double* D = b.d.data();  // D[(3c + a) S + p] = dy~_c / dsigma_a
+  double acc[11][kLanes] = {};
   for (int base = 0; base < padded; base += kLanes) {
-    lp.eval(&b.s[base], &b.t[base], &b.u[base], y, ds, dt, du, b.scratch);
-    const Lanes sx = load_lanes(ds[0]), sy = load_lanes(ds[1]), sz = load_lanes(ds[2]);
-    const Lanes tx = load_lanes(dt[0]), ty = load_lanes(dt[1]), tz = load_lanes(dt[2]);
-    const Lanes ux = load_lanes(du[0]), uy = load_lanes(du[1]), uz = load_lanes(du[2]);
-    const Lanes ns = load_lanes(&b.ns[base]), nt = load_lanes(&b.nt[base]), nu = load_lanes(&b.nu[base]);
-    // c = ns (Dt × Du) + nt (Du × Ds) + nu (Ds × Dt) = cof(D) N_sigma = y_a × y_b.
-    const Lanes c0 = ns * (ty * uz - tz * uy) + nt * (uy * sz - uz * sy) + nu * (sy * tz - sz * ty);
-    const Lanes c1 = ns * (tz * ux - tx * uz) + nt * (uz * sx - ux * sz) + nu * (sz * tx - sx * tz);
-    const Lanes c2 = ns * (tx * uy - ty * ux) + nt * (ux * sy - uy * sx) + nu * (sx * ty - sy * tx);
-    const Lanes yx = load_lanes(y[0]), yy = load_lanes(y[1]), yz = load_lanes(y[2]);
-    const Lanes wq = load_lanes(&b.w[base]) * (yx * c0 + yy * c1 + yz * c2);
-    acc[0] += wq;
-    acc[1] += wq * yx;
-    acc[2] += wq * yy;
-    acc[3] += wq * yz;
-    acc[4] += wq * yx * yx;
-    acc[5] += wq * yy * yy;
-    acc[6] += wq * yz * yz;
-    acc[7] += wq * yx * yy;
-    acc[8] += wq * yx * yz;
-    acc[9] += wq * yy * yz;
-    double w_abs[kLanes];
-    store_lanes(w_abs, wq);
-    for (double& v : w_abs) v = std::abs(v);
-    acc[10] += load_lanes(w_abs);
+    for (int l = 0; l < kLanes; ++l) {
+      const int p = base + l;
+      const double sx = D[0 * S + p], sy = D[3 * S + p], sz = D[6 * S + p];
+      const double tx = D[1 * S + p], ty = D[4 * S + p], tz = D[7 * S + p];
+      const double ux = D[2 * S + p], uy = D[5 * S + p], uz = D[8 * S + p];
+      const double ns = b.ns[p], nt = b.nt[p], nu = b.nu[p];
+      // c = ns (Dt × Du) + nt (Du × Ds) + nu (Ds × Dt) = cof(D) N_sigma = y_a × y_b.
+      const double c0 = ns * (ty * uz - tz * uy) + nt * (uy * sz - uz * sy) + nu * (sy * tz - sz * ty);
+      const double c1 = ns * (tz * ux - tx * uz) + nt * (uz * sx - ux * sz) + nu * (sz * tx - sx * tz);
+      const double c2 = ns * (tx * uy - ty * ux) + nt * (ux * sy - uy * sx) + nu * (sx * ty - sy * tx);
+      const double yx = Y[p], yy = Y[S + p], yz = Y[2 * S + p];
+      const double wq = b.w[p] * (yx * c0 + yy * c1 + yz * c2);
+      acc[0][l] += wq;
+      acc[1][l] += wq * yx;
+      acc[2][l] += wq * yy;
+      acc[3][l] += wq * yz;
+      acc[4][l] += wq * yx * yx;
+      acc[5][l] += wq * yy * yy;
+      acc[6][l] += wq * yz * yz;
+      acc[7][l] += wq * yx * yy;
+      acc[8][l] += wq * yx * yz;
+      acc[9][l] += wq * yy * yz;
+      acc[10][l] += std::abs(wq);
+    }
   }
-  double lane[kLanes];
   Sums part;
-  for (int q = 0; q < 10; ++q) {
-    store_lanes(lane, acc[q]);
-    for (int l = 0; l < kLanes; ++l) part.m[q] += lane[l];
-  }
-  store_lanes(lane, acc[10]);
-  for (int l = 0; l < kLanes; ++l) part.abs_v += lane[l];
+  for (int q = 0; q < 10; ++q)
+    for (int l = 0; l < kLanes; ++l) part.m[q] += acc[q][l];
+  for (int l = 0; l < kLanes; ++l) part.abs_v += acc[10][l];
   sums.add(part);
   sums.points += b.n;
   b.n = 0;

@@ -6,6 +6,7 @@
 // Casteljau. These are the tools of the validity certificate (DESIGN.md §2) and of exact quadrature.
 #pragma once
 
+#include "ffd/kernel/bernstein/eval.hpp"
 #include "ffd/kernel/types.hpp"
 
 #include <utility>
@@ -17,39 +18,17 @@ namespace ffd::kernel {
 /// (all n <= 56); 0 when k < 0 or k > n.
 double binomial(int n, int k);
 
-/// Bernstein basis of degree n at t: out[0..n] = B_i^n(t). Uses the stable de Casteljau-like recurrence.
+/// Bernstein basis of degree n at t: out[0..n] = B_i^n(t), by the stable de Casteljau-like recurrence of the
+/// evaluation core (bernstein/eval.hpp), the one place it is written. T is float or double.
 template <class T>
 inline void bernstein_basis(int n, T t, T* out) {
-  const T s = T(1) - t;
-  out[0] = T(1);
-  for (int d = 1; d <= n; ++d) {
-    T saved = T(0);
-    for (int i = 0; i < d; ++i) {
-      const T tmp = out[i];
-      out[i] = saved + s * tmp;
-      saved = t * tmp;
-    }
-    out[d] = saved;
-  }
+  bernstein::basis<T>(n, t, out);
 }
 
 /// Basis and derivative: b[0..n] = B_i^n(t), db[0..n] = d/dt B_i^n(t) = n (B_{i-1}^{n-1} - B_i^{n-1}).
 template <class T>
 inline void bernstein_basis_and_derivative(int n, T t, T* b, T* db) {
-  // b holds degree n-1 first, from which the derivative follows, then is raised to degree n.
-  bernstein_basis(n - 1, t, b);
-  const T nn = T(n);
-  db[0] = -nn * b[0];
-  for (int i = 1; i < n; ++i) db[i] = nn * (b[i - 1] - b[i]);
-  db[n] = nn * b[n - 1];
-  const T s = T(1) - t;
-  T saved = T(0);
-  for (int i = 0; i < n; ++i) {
-    const T tmp = b[i];
-    b[i] = saved + s * tmp;
-    saved = t * tmp;
-  }
-  b[n] = saved;
+  bernstein::basis_and_derivative<T>(n, t, b, db);
 }
 
 /// Scalar trivariate Bernstein polynomial on [0,1]^3 (degree per direction, coefficients k fastest).

@@ -10,6 +10,7 @@
 #include "ffd/kernel/types.hpp"
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,9 +64,15 @@ class BernsteinLattice {
   Mat3 jacobian(const Vec3& x) const;
   double det_jacobian(const Vec3& x) const { return jacobian(x).determinant(); }
 
-  /// Batch forward map, row-major n×3 in world units; in and out may alias. Vectorised and parallel (TBB).
+  /// Batch forward map, row-major n×3 in world units; in and out may alias. Vectorised (the evaluation core at the
+  /// processor's best SIMD target) and parallel (TBB); safe to call from several threads at once.
   template <class T>
   void map(const T* xyz_in, T* xyz_out, std::size_t n) const;
+
+  /// The lane-major control net of the evaluation core (bernstein/eval.hpp), rebuilt on every control point edit
+  /// and shared by copies of the lattice; read-only, so safe to read from any thread. T is float or double.
+  template <class T>
+  const bernstein::LaneNet<T>& lane_net() const;
 
   /// det of the world Jacobian as an exact Bernstein polynomial in stu, degree (3l-1, 3m-1, 3n-1).
   BernsteinPoly3 det_jacobian_polynomial() const;
@@ -94,14 +101,28 @@ class BernsteinLattice {
   double jacobian_norm_bound() const;
 
  private:
+  void rebuild_nets();
+
+  struct Nets {
+    bernstein::LaneNet<double> d;
+    bernstein::LaneNet<float> f;
+  };
+
   Frame frame_;
   Degree degree_;
   std::vector<Vec3> points_;
+  std::shared_ptr<const Nets> nets_;
 };
+
+template <>
+const bernstein::LaneNet<double>& BernsteinLattice::lane_net<double>() const;
+template <>
+const bernstein::LaneNet<float>& BernsteinLattice::lane_net<float>() const;
 
 /// Points bound to a lattice frame once (local coordinates and 1D bases), so that the forward map can be
 /// re-applied after any control-point edit without recomputing them: the interactive CAD path
-/// (libigl's "precompute, then apply"). Row-major n×3 input; memory (l+m+n+3+1) values per point.
+/// (libigl's "precompute, then apply"). Row-major n×3 input; memory (l+m+n+4) + 3 values per point (bases, the
+/// inside flag, the point). apply() is vectorised and parallel (TBB); it allocates nothing.
 template <class T>
 class LatticeBinding {
  public:
@@ -115,9 +136,8 @@ class LatticeBinding {
   Frame frame_;
   Degree degree_;
   std::size_t n_ = 0;
-  std::vector<T> rest_;      // n×3 original points (returned as-is outside the box)
-  std::vector<T> bases_;     // per block of 64/sizeof(T) points, lane-major: (l+1)+(m+1)+(n+1) basis values
-  std::vector<unsigned char> inside_;
+  std::vector<T> rest_;   // original points, row-major, padded to whole blocks (returned as-is outside the box)
+  std::vector<T> bases_;  // per block of bernstein::kBindBlock points, lane-major (bernstein::bind_bases)
 };
 
 /// A Bernstein lattice as a stack stage.
