@@ -7,4 +7,5 @@ ffd_add_test(ffd_test_kernel
     ${CMAKE_CURRENT_LIST_DIR}/inverse_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/stack_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/edge_cases_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/simd_test.cpp
   LIBS ffd_kernel)
