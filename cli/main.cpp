@@ -3,6 +3,7 @@
 #include "common.hpp"
 
 #include "ffd/io/errors.hpp"
+#include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/kernel/types.hpp"
 
 #include <malloc.h>
@@ -11,6 +12,24 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <string>
+
+#ifndef FFD_VERSION
+#define FFD_VERSION "unknown"
+#endif
+
+namespace {
+
+// `ffd --version`: the version and the SIMD target the evaluation core chose at run time (docs/simd.md).
+std::string version_text() {
+  namespace bz = ffd::kernel::bernstein;
+  std::string supported;
+  for (const std::string& t : bz::supported_simd_targets()) supported += (supported.empty() ? "" : ", ") + t;
+  return std::string("ffd ") + FFD_VERSION + "\nSIMD target: " + bz::simd_target() + " (supported here: " + supported +
+         "; FFD_SIMD forces a lower one)";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace ffd::cli;
@@ -22,6 +41,10 @@ int main(int argc, char** argv) {
   CLI::App app{"ffd — free-form deformation of solids with certified validity and exact mass properties"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
+  app.set_version_flag("--version", version_text, "Print the version and the SIMD target in use, then exit");
+  // FFD_SIMD naming an unknown target, or one this processor lacks, is ignored: say so once.
+  const std::string simd_note = ffd::kernel::bernstein::simd_environment_note();
+  if (!simd_note.empty()) std::cerr << "ffd: " << simd_note << "\n";
   auto& regs = registrations();
   std::stable_sort(regs.begin(), regs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& r : regs) r.second(app);
@@ -31,6 +54,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // Usage errors: CLI11 prints the message; our contract says exit 2.

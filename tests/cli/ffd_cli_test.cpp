@@ -5,13 +5,17 @@
 // (the program must print exactly what the library computes).
 #include "ffd/io/points_file.hpp"
 #include "ffd/io/stack_json.hpp"
+#include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/kernel/lattice.hpp"
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
+#include "ffd/kernel/bernstein/simd.hpp"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -191,6 +195,39 @@ TEST_CASE("ffd: subcommands have --help, and a missing or unknown subcommand is 
   CHECK(run_ffd("lattice").code == 2);
   CHECK(run_ffd("frobnicate").code == 2);
   CHECK(run_ffd("check").code == 2);  // STACK is required
+}
+
+TEST_CASE("ffd --version: the version and the SIMD target in use; FFD_SIMD forces a lower one or is refused",
+          "[cli][version]") {
+  namespace bz = ffd::kernel::bernstein;
+  struct Unset {
+    ~Unset() { unsetenv("FFD_SIMD"); }
+  } unset;
+  unsetenv("FFD_SIMD");
+  const auto targets = bz::supported_simd_targets();
+  REQUIRE(!targets.empty());
+  const Run best = run_ffd("--version");
+  REQUIRE(best.code == 0);
+  CHECK(best.out.rfind("ffd ", 0) == 0);
+  CHECK(contains(best.out, "SIMD target: " + targets.front() + " "));
+  CHECK(best.err.empty());
+  for (const std::string& t : targets) {
+    setenv("FFD_SIMD", t.c_str(), 1);
+    const Run r = run_ffd("--version");
+    REQUIRE(r.code == 0);
+    CHECK(contains(r.out, "SIMD target: " + t + " "));
+    CHECK(r.err.empty());
+  }
+  // An unknown name, and a target this build or processor lacks, are ignored with a note on stderr.
+  for (const std::string& bad : {std::string("avx1024"), std::string("neon"), std::string("avx512")}) {
+    if (std::find(targets.begin(), targets.end(), bad) != targets.end()) continue;
+    setenv("FFD_SIMD", bad.c_str(), 1);
+    const Run r = run_ffd("--version");
+    REQUIRE(r.code == 0);
+    CHECK(contains(r.out, "SIMD target: " + targets.front() + " "));
+    CHECK(contains(r.err, "FFD_SIMD=" + bad));
+    CHECK(contains(r.err, "ignored, using " + targets.front()));
+  }
 }
 
 TEST_CASE("ffd check: a rest lattice is valid, exit 0, with the JSON fields of CLI.md", "[cli][check]") {
