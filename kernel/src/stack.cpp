@@ -101,6 +101,15 @@ InverseResult DeformationStack::inverse(const Vec3& y, const InverseOptions& opt
 
 void DeformationStack::inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
                                const InverseOptions& options) const {
+  if (stages_.size() == 1 && status) {
+    // One stage (the common case, called per leaf by the level-set warp from TBB workers): its statuses are the
+    // stack's, and nothing is allocated. Points without a preimage are NaN, as the stage interface promises.
+    stages_[0]->inverse(in, out, status, n, options);
+    for (std::size_t p = 0; p < n; ++p)
+      if (status[p] == InverseStatus::NoPreimage || status[p] == InverseStatus::Failed)
+        for (int c = 0; c < 3; ++c) out[3 * p + c] = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   if (in != out) std::copy(in, in + 3 * n, out);
   std::vector<InverseStatus> st(n, InverseStatus::Identity), tmp(n);
   for (std::size_t i = stages_.size(); i-- > 0;) {
