@@ -7,4 +7,4 @@ if(NOT TARGET ffd_test_support)
   target_link_libraries(ffd_test_support PUBLIC ffd_kernel)
 endif()
 ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cpp
-                  LIBS ffd_kernel ffd_test_support TBB::tbb)
+                  LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)

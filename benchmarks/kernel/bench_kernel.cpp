@@ -3,6 +3,10 @@
 // comparison, the precompute/apply binding, the inverse map, and the validity certificate of a lattice
 // decided without subdivision.
 //
+// Every rate is also reported as x_ref: its ratio to the hand-vectorised tricubic reference
+// (benchmarks/reference), measured just before each benchmark on the same SIMD target (FFD_SIMD forces a
+// lower one for both). reference_tricubic_double is that reference's own row, checked against the kernel.
+//
 // Workload: 1M uniformly random points in the box of a lattice with a general frame (rotated, sheared,
 // unequal edges) whose interior control points are displaced by up to 8% of a cell (det J > 0); with
 // FFD_BENCH_SMOKE=1, 10k points. All buffers are allocated and written once, before timing, and reused
@@ -10,15 +14,20 @@
 // wall-clock time (UseRealTime).
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
+#include "tricubic_reference.hpp"
 
+#include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/kernel/lattice.hpp"
 
 #include <benchmark/benchmark.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <string>
@@ -31,6 +40,17 @@ using ffd::kernel::BernsteinStage;
 using ffd::kernel::Degree;
 using ffd::kernel::InverseStatus;
 using ffd::kernel::Vec3;
+
+// The SIMD target in the benchmark's context lines; FFD_SIMD that could not be applied is said on stderr.
+const bool kContext = [] {
+  const std::string note = ffd::kernel::bernstein::simd_environment_note();
+  if (!note.empty()) std::cerr << "bench_kernel: " << note << "\n";
+  benchmark::AddCustomContext("simd_target", ffd::kernel::bernstein::simd_target());
+  return true;
+}();
+
+// Points/s of the tricubic reference, measured now (just before the benchmark that compares with it).
+double reference_rate() { return ffd::bench::tricubic_reference().rate(); }
 
 bool smoke() {
   const char* env = std::getenv("FFD_BENCH_SMOKE");
@@ -98,17 +118,20 @@ Workload& workload(int degree, bool all_moved = false) {
 
 void forward_double(benchmark::State& state, int degree, bool all_moved = false) {
   Workload& w = workload(degree, all_moved);
+  const double ref = reference_rate();
   for (auto _ : state) {
     w.lattice->map(w.in.data(), w.out.data(), w.n);
     benchmark::DoNotOptimize(w.out.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+  ffd::bench::report_vs_reference(state, double(w.n), ref);
 }
 
 void forward_naive_deg3_double(benchmark::State& state) {
   Workload& w = workload(3);
   const ffd::test::ReferenceLattice ref(*w.lattice);
+  const double rate_ref = reference_rate();
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, w.n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t q = r.begin(); q < r.end(); ++q) {
@@ -122,6 +145,30 @@ void forward_naive_deg3_double(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+  ffd::bench::report_vs_reference(state, double(w.n), rate_ref);
+}
+
+// The reference's own row (x_ref near 1 by construction), after checking it computes the kernel's map.
+void reference_tricubic_double(benchmark::State& state) {
+  ffd::bench::TricubicReference& r = ffd::bench::tricubic_reference();
+  r.run();
+  const std::size_t n = r.input().size() / 3;
+  std::vector<double> expected(3 * n);
+  r.lattice().map(r.input().data(), expected.data(), n);
+  // Both are convex combinations of the same control points: they agree to rounding (~1e-15 of the scale).
+  constexpr double kAgreeRel = 1e-12;
+  double worst = 0.0;
+  for (std::size_t q = 0; q < 3 * n; ++q) worst = std::max(worst, std::abs(expected[q] - r.output()[q]));
+  if (!(worst <= kAgreeRel * (1.0 + r.lattice().diameter() + r.lattice().frame().origin().norm())))
+    state.SkipWithError("the tricubic reference disagrees with the kernel's forward map");
+  const double ref = reference_rate();
+  for (auto _ : state) {
+    r.run();
+    benchmark::DoNotOptimize(r.output().data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  ffd::bench::report_vs_reference(state, double(n), ref);
 }
 
 void forward_deg1_double(benchmark::State& state) { forward_double(state, 1); }
@@ -133,28 +180,33 @@ void forward_deg3_double_all_moved(benchmark::State& state) { forward_double(sta
 
 void forward_deg3_float(benchmark::State& state) {
   Workload& w = workload(3);
+  const double ref = reference_rate();
   for (auto _ : state) {
     w.lattice->map(w.in_f.data(), w.out_f.data(), w.n);
     benchmark::DoNotOptimize(w.out_f.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+  ffd::bench::report_vs_reference(state, double(w.n), ref);
 }
 
 void bind_apply_deg3_double(benchmark::State& state) {
   Workload& w = workload(3);
   // Binding (local coordinates and bases) is the one-time precompute; only apply is timed.
   if (!w.binding) w.binding = std::make_unique<ffd::kernel::LatticeBinding<double>>(*w.lattice, w.in.data(), w.n);
+  const double ref = reference_rate();
   for (auto _ : state) {
     w.binding->apply(*w.lattice, w.out.data());
     benchmark::DoNotOptimize(w.out.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+  ffd::bench::report_vs_reference(state, double(w.n), ref);
 }
 
 void inverse_deg3_double(benchmark::State& state) {
   Workload& w = workload(3);
+  const double ref = reference_rate();
   for (auto _ : state) {
     w.stage->inverse(w.images.data(), w.out.data(), w.status.data(), w.n);
     benchmark::DoNotOptimize(w.out.data());
@@ -164,6 +216,7 @@ void inverse_deg3_double(benchmark::State& state) {
   for (InverseStatus s : w.status) converged += s == InverseStatus::Converged ? 1 : 0;
   if (converged != w.n) state.SkipWithError("inverse did not converge for every point");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(w.n));
+  ffd::bench::report_vs_reference(state, double(w.n), ref);
 }
 
 void certify_deg3(benchmark::State& state) {
@@ -182,6 +235,7 @@ void certify_deg3(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(reference_tricubic_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_naive_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_deg1_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_deg3_double)->Unit(benchmark::kMillisecond)->UseRealTime();

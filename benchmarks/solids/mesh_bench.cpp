@@ -7,9 +7,12 @@
 //   ray casting on a 1280-triangle sphere;
 // - warp_mesh_1m: warping a 1M-triangle torus through a tricubic stage at the default tolerance, with the CGAL
 //   checks of the output (seconds, output triangles).
+// mass rows also report x_ref, their rate over the tricubic reference (benchmarks/reference) measured just
+// before, on the same SIMD target.
 // With FFD_BENCH_SMOKE=1 the meshes and batches are tiny. Buffers are allocated and written before timing and
 // reused; the classification grid and trees are built before timing (build time is reported as a counter).
 #include "support/random_lattice.hpp"
+#include "tricubic_reference.hpp"
 
 #include "ffd/kernel/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
@@ -63,6 +66,7 @@ void mass_run(benchmark::State& state, int levels, bool adapt) {
   ffd::solids::MeshMassTuning tuning;
   tuning.adapt_degree = adapt;
   double points = 0.0;
+  const double ref = ffd::bench::tricubic_reference().rate();
   for (auto _ : state) {
     const auto r = ffd::solids::mesh_mass_properties(mesh, stack, ffd::solids::MassOptions{}, tuning);
     benchmark::DoNotOptimize(r.properties.volume);
@@ -71,6 +75,7 @@ void mass_run(benchmark::State& state, int levels, bool adapt) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(mesh.triangles.size()));
   state.counters["triangles"] = double(mesh.triangles.size());
   state.counters["points_per_triangle"] = points / double(mesh.triangles.size());
+  ffd::bench::report_vs_reference(state, double(mesh.triangles.size()), ref);
 }
 
 void mass_deg3_tris(benchmark::State& state) { mass_run(state, smoke() ? 3 : 8, true); }

@@ -8,9 +8,12 @@
 // - mass_vdb_tricubic: voxel-quadrature mass properties through the stage (source leaf voxels/s);
 // - mass_implicit_tricubic: adaptive octree quadrature of the implicit sphere through the stage to 1e-6
 //   (cells/s; the error estimate as a counter).
+// The classification and warp rows also report x_ref, their rate over the tricubic reference
+// (benchmarks/reference) measured just before, on the same SIMD target.
 // With FFD_BENCH_SMOKE=1 the level sets and batches are tiny. Grids, stacks and query buffers are built and
 // touched before timing and reused.
 #include "support/random_lattice.hpp"
+#include "tricubic_reference.hpp"
 
 #include "ffd/kernel/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
@@ -96,6 +99,7 @@ void classify_vdb(benchmark::State& state, bool through_map) {
   const std::vector<double>& q = queries();
   const std::size_t n = q.size() / 3;
   std::vector<PointClass> out(n, PointClass::Outside);
+  const double ref = ffd::bench::tricubic_reference().rate();
   for (auto _ : state) {
     if (through_map)
       ls.classify_deformed(volume_stack(), q.data(), n, 0.0, out.data());
@@ -108,6 +112,7 @@ void classify_vdb(benchmark::State& state, bool through_map) {
   std::size_t inside = 0;
   for (PointClass c : out) inside += c == PointClass::Inside;
   state.counters["inside_fraction"] = double(inside) / double(n);
+  ffd::bench::report_vs_reference(state, double(n), ref);
 }
 
 void classify_vdb_tricubic(benchmark::State& state) { classify_vdb(state, true); }
@@ -119,6 +124,7 @@ void warp_vdb(benchmark::State& state, double cells_per_radius, Renormalization 
   o.renormalization = ren;
   std::size_t out = 0, candidates = 0;
   double topology = 0, values = 0, renormalize = 0;
+  const double ref = ffd::bench::tricubic_reference().rate();
   for (auto _ : state) {
     const VdbWarpResult r = warp_level_set(ls, volume_stack(), o);
     out = r.target_active_voxels;
@@ -136,6 +142,7 @@ void warp_vdb(benchmark::State& state, double cells_per_radius, Renormalization 
   state.counters["voxels_in"] = double(ls.active_voxels());
   state.counters["voxels_out"] = double(out);
   state.counters["candidates"] = double(candidates);
+  ffd::bench::report_vs_reference(state, double(out), ref);
 }
 
 void warp_vdb_tricubic(benchmark::State& state) { warp_vdb(state, resolution(), Renormalization::Tracker); }
