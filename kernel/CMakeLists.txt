@@ -19,5 +19,3 @@ target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set(FFD_HWY_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)"
     CACHE INTERNAL "Highway target policy shared by the core and the benchmark reference")
 set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-O3" COMPILE_DEFINITIONS "${FFD_HWY_DEFINITIONS}")
-# The batch kernels are written as fixed-width lane loops for the vectoriser.
-set_source_files_properties(src/lattice_batch.cpp src/inverse.cpp PROPERTIES COMPILE_OPTIONS "-O3")
