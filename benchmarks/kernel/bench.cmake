@@ -9,4 +9,4 @@ if(NOT TARGET ffd_test_support)
 endif()
 ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_certify.cpp
-                  LIBS ffd_kernel ffd_test_support TBB::tbb)
+                  LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)
