@@ -174,28 +174,40 @@ Mesh to_cgal(const TriangleMesh& tm, bool known_manifold = false) {
   return m;
 }
 
-// Intersecting face pairs: count, and the first pair (face indices of `m`).
+/// Intersecting pairs collected at most per test. CGAL's parallel test stores every pair before it returns them
+/// (16 bytes each): an unbounded count made a 700-triangle part's warp use GBs once its refinement had gone
+/// wrong. A million pairs (16 MB) says all there is to say; the count is then a lower bound.
+constexpr unsigned kMaxCollectedPairs = 1'000'000;
+
+// Intersecting face pairs and degenerate faces: counts, the first of each (face indices of `m`), and optionally
+// a flag per face involved. CGAL reports a degenerate face f (collinear corners) as the pair (f, f), before any
+// other pair; it is counted here as what it is, not as a triangle crossing itself.
 struct Intersections {
-  std::size_t count = 0;
-  std::size_t first_a = 0, first_b = 0;
-  std::vector<std::size_t>* faces = nullptr;  // all faces involved (optional)
+  std::size_t count = 0;       ///< pairs of distinct faces
+  std::size_t degenerate = 0;  ///< faces with collinear corners
+  bool truncated = false;      ///< kMaxCollectedPairs reached: the counts are lower bounds
+  std::size_t first_a = 0, first_b = 0, first_degenerate = 0;
 };
 
-Intersections find_self_intersections(const Mesh& m, std::vector<std::size_t>* faces_out = nullptr) {
+Intersections find_self_intersections(const Mesh& m, std::vector<unsigned char>* flags = nullptr) {
   Intersections r;
-  r.faces = faces_out;
-  auto sink = boost::make_function_output_iterator([&r](const std::pair<Face, Face>& p) {
-    if (r.count == 0) {
+  if (flags) flags->assign(m.number_of_faces() + m.number_of_removed_faces(), 0);
+  std::size_t seen = 0;
+  auto sink = boost::make_function_output_iterator([&](const std::pair<Face, Face>& p) {
+    ++seen;
+    if (flags) (*flags)[p.first.idx()] = (*flags)[p.second.idx()] = 1;
+    if (p.first == p.second) {
+      if (r.degenerate++ == 0) r.first_degenerate = p.first.idx();
+      return;
+    }
+    if (r.count++ == 0) {
       r.first_a = std::min(p.first.idx(), p.second.idx());
       r.first_b = std::max(p.first.idx(), p.second.idx());
     }
-    ++r.count;
-    if (r.faces) {
-      r.faces->push_back(p.first.idx());
-      r.faces->push_back(p.second.idx());
-    }
   });
-  PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(m), m, sink);
+  PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(m), m, sink,
+                                                             CGAL::parameters::maximum_number(kMaxCollectedPairs));
+  r.truncated = seen >= kMaxCollectedPairs;
   return r;
 }
 
@@ -207,6 +219,25 @@ kernel::Vec3 face_centroid(const Mesh& m, Face f) {
     ++k;
   }
   return c / std::max(k, 1);
+}
+
+/// "3 intersecting triangle pairs; the first: triangles 4 and 9 near (x, y, z)", or for degenerate faces
+/// "2 degenerate triangles (collinear corners); the first: triangle 7 near (x, y, z)".
+std::string describe_intersections(const Mesh& m, const Intersections& r) {
+  const std::string at_least = r.truncated ? "at least " : "";
+  auto centroid_text = [&](std::size_t f) {
+    return format_point(face_centroid(m, Face(static_cast<Mesh::size_type>(f))));
+  };
+  std::string out;
+  if (r.degenerate > 0)
+    out = at_least + plural(r.degenerate, "degenerate triangle") + " (collinear corners); the first: triangle " +
+          std::to_string(r.first_degenerate) + " near " + centroid_text(r.first_degenerate);
+  if (r.count > 0) {
+    if (!out.empty()) out += "; and ";
+    out += at_least + plural(r.count, "intersecting triangle pair") + "; the first: triangles " +
+           std::to_string(r.first_a) + " and " + std::to_string(r.first_b) + " near " + centroid_text(r.first_a);
+  }
+  return out;
 }
 
 }  // namespace
@@ -342,11 +373,9 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   }
 
   const Intersections inter = find_self_intersections(mesh);
-  rep.self_intersections = inter.count;
-  if (inter.count > 0) {
-    const std::string what = plural(inter.count, "intersecting triangle pair") + "; the first: triangles " +
-                             std::to_string(inter.first_a) + " and " + std::to_string(inter.first_b) + " near " +
-                             format_point(face_centroid(mesh, Face(static_cast<Mesh::size_type>(inter.first_a))));
+  rep.self_intersections = inter.count + inter.degenerate;
+  if (rep.self_intersections > 0) {
+    const std::string what = describe_intersections(mesh, inter);
     if (!options.allow_self_intersections) return fail(MeshRepairStatus::SelfIntersecting, "self-intersecting: " + what);
     rep.warnings.push_back("accepted a self-intersecting mesh: " + what);
   }
@@ -354,7 +383,7 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   auto cc = mesh.add_property_map<Face, std::size_t>("f:cc", 0).first;
   rep.shells = PMP::connected_components(mesh, cc);
   const std::vector<double> before = component_volumes(mesh, cc, rep.shells);
-  if (inter.count == 0) {
+  if (rep.self_intersections == 0) {
     PMP::orient_to_bound_a_volume(mesh);
   } else {
     // Without a clean surface the nesting of shells is not defined: orient each shell by its own volume.
@@ -388,8 +417,11 @@ MeshRepairResult repair_polygon_soup(PolygonSoup soup, const MeshRepairOptions& 
   return result;
 }
 
-MeshCheck check_mesh(const TriangleMesh& tm) {
+MeshCheck check_mesh(const TriangleMesh& tm) { return check_mesh(tm, nullptr); }
+
+MeshCheck check_mesh(const TriangleMesh& tm, std::vector<std::uint32_t>* intersecting) {
   MeshCheck c;
+  if (intersecting) intersecting->clear();
   std::size_t non_manifold_edges = 0, inconsistent = 0;
   std::string problem;
   check_mesh_combinatorics(tm, c.boundary_edges, non_manifold_edges, c.non_manifold_vertices, inconsistent, problem);
@@ -406,22 +438,27 @@ MeshCheck check_mesh(const TriangleMesh& tm) {
       return c;
     }
   }
+  // Face i of the CGAL mesh is triangle i (the soup's polygons keep their order through the orienter).
   Mesh m = to_cgal(tm, c.manifold && inconsistent == 0);
-  const Intersections inter = find_self_intersections(m);
+  std::vector<unsigned char> flags;
+  const Intersections inter = find_self_intersections(m, intersecting ? &flags : nullptr);
+  if (intersecting)
+    for (std::size_t f = 0; f < flags.size(); ++f)
+      if (flags[f]) intersecting->push_back(static_cast<std::uint32_t>(f));
   c.self_intersections = inter.count;
+  c.degenerate_triangles = inter.degenerate;
+  c.intersections_truncated = inter.truncated;
   {
     auto map = m.add_property_map<Face, std::size_t>("f:cc", 0).first;
     c.shells = PMP::connected_components(m, map);
     m.remove_property_map(map);
   }
-  if (c.closed && c.manifold && inconsistent == 0)
-    c.outward = inter.count == 0 ? PMP::does_bound_a_volume(m) : c.volume > 0.0;
+  const bool clean = inter.count == 0 && inter.degenerate == 0;
+  if (c.closed && c.manifold && inconsistent == 0) c.outward = clean ? PMP::does_bound_a_volume(m) : c.volume > 0.0;
   if (!problem.empty()) {
     c.first_problem = problem;
-  } else if (inter.count > 0) {
-    c.first_problem = plural(inter.count, "intersecting triangle pair") + "; the first: triangles " +
-                      std::to_string(inter.first_a) + " and " + std::to_string(inter.first_b) + " near " +
-                      format_point(face_centroid(m, Face(static_cast<Mesh::size_type>(inter.first_a))));
+  } else if (!clean) {
+    c.first_problem = describe_intersections(m, inter);
   } else if (!c.outward) {
     c.first_problem = "the surface does not bound a volume with outward normals (signed volume " +
                       std::to_string(c.volume) + ")";
@@ -460,12 +497,8 @@ std::size_t remove_slivers(TriangleMesh& tm, double max_collapse_length) {
 }
 
 std::vector<std::uint32_t> self_intersecting_triangles(const TriangleMesh& tm) {
-  std::vector<std::size_t> faces;
-  const Mesh m = to_cgal(tm);
-  find_self_intersections(m, &faces);
-  std::vector<std::uint32_t> out(faces.begin(), faces.end());
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::vector<std::uint32_t> out;
+  check_mesh(tm, &out);
   return out;
 }
 

@@ -98,7 +98,7 @@ void check_mesh_combinatorics(const TriangleMesh& mesh, std::size_t& boundary_ed
                               std::string& first_problem);
 
 /// Indices of the triangles that intersect another one (sorted, unique), by CGAL's self-intersection test;
-/// degenerate triangles count as intersecting.
+/// degenerate triangles count as intersecting (check_mesh(mesh, &list) gives the same list with the checks).
 std::vector<std::uint32_t> self_intersecting_triangles(const TriangleMesh& mesh);
 
 /// Slivers: needles (longest / shortest edge above kSliverNeedleRatio) and caps (an angle above
