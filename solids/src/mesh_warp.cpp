@@ -9,8 +9,13 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace ffd::solids {
 namespace {
@@ -19,6 +24,38 @@ using Tri = std::array<std::uint32_t, 3>;
 
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+// Longest-edge bisection (Rivara, "Algorithms for refining triangular grids suitable for adaptive and multigrid
+// techniques", IJNME 1984; the 4T-LE partition): every triangle that is split is bisected at the midpoint of
+// its longest edge, measured in the SOURCE (where the triangle is flat and its shape is what the refinement
+// controls), and the midpoints of its other split edges are joined to that midpoint. A triangle with a split
+// edge therefore always has its longest edge split too (the closure below), so refinement never cuts a triangle
+// from a short edge. Repeated splits from short edges (the former "split the marked edges, cut the rest along
+// the shorter diagonal" closure) made needles that never got shorter: near the C0 seam of a local lattice their
+// centroids kept deviating, each round split them again from the same two far vertices, and the new midpoints
+// converged onto existing ones until float32 output made them coincide (the "triangles N and N" refusals of
+// docs/warp-refinement.md). Longest-edge bisection keeps every angle above a fixed fraction of the source
+// triangle's smallest angle, so sizes shrink geometrically and no triangle degenerates.
+/// A flat image triangle whose normal is farther than this from the mapped normal (cof(J) n) gets split. The
+/// PL image of a valid map converges to it (normals included) as the triangles shrink with bounded shape; 60
+/// degrees leaves room for the kink of a C0 seam while catching triangles turned over or on edge.
+constexpr double kMaxNormalTurnDegrees = 60.0;
+
+/// count_slivers' test for one triangle: a needle (longest / shortest edge above kSliverNeedleRatio) or a cap
+/// (an angle above kSliverCapDegrees).
+bool is_sliver(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 p[3] = {a, b, c};
+  const double cap_cos = std::cos(kSliverCapDegrees * M_PI / 180.0);
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
+    const double lu = u.norm(), den = lu * v.norm();
+    lo = std::min(lo, lu);
+    hi = std::max(hi, lu);
+    if (den > 0.0 && u.dot(v) / den < cap_cos) return true;
+  }
+  return !(hi <= kSliverNeedleRatio * lo);
 }
 
 class Refiner {
@@ -37,9 +74,9 @@ class Refiner {
   /// Returned by refine_round when the round would exceed its triangle cap (nothing is split then).
   static constexpr std::size_t kOverCap = static_cast<std::size_t>(-1);
 
-  /// One round: test the fresh triangles' edges and centroids; split what deviates. Returns edges split, or
-  /// kOverCap without splitting when the result would hold more than max_triangles (each split edge of a
-  /// closed mesh adds two triangles).
+  /// One round: test the fresh triangles' edges and centroids; split what deviates (with the longest-edge
+  /// closure). Returns edges split, or kOverCap without splitting when the result would hold more than
+  /// max_triangles (each split edge of a closed mesh adds two triangles).
   std::size_t refine_round(double tol, std::size_t max_triangles) {
     std::vector<std::uint64_t> keys;
     for (std::size_t t = 0; t < tris_.size(); ++t) {
@@ -50,21 +87,12 @@ class Refiner {
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     std::vector<Vec3> mid_src(keys.size()), mid_img(keys.size());
-    for (std::size_t e = 0; e < keys.size(); ++e) {
-      const auto a = static_cast<std::uint32_t>(keys[e] >> 32), b = static_cast<std::uint32_t>(keys[e] & 0xffffffffu);
-      mid_src[e] = 0.5 * (xs_[a] + xs_[b]);
-    }
+    for (std::size_t e = 0; e < keys.size(); ++e) mid_src[e] = midpoint(keys[e]);
     map_points(mid_src, mid_img);
-    std::unordered_map<std::uint64_t, std::uint32_t> split;
-    auto mark = [&](std::size_t e) {
-      if (split.count(keys[e])) return;
-      split.emplace(keys[e], static_cast<std::uint32_t>(xs_.size()));
-      xs_.push_back(mid_src[e]);
-      ys_.push_back(mid_img[e]);
-    };
+    std::vector<std::uint64_t> marked;
     for (std::size_t e = 0; e < keys.size(); ++e) {
-      const auto a = static_cast<std::uint32_t>(keys[e] >> 32), b = static_cast<std::uint32_t>(keys[e] & 0xffffffffu);
-      if ((mid_img[e] - 0.5 * (ys_[a] + ys_[b])).norm() > tol) mark(e);
+      const auto a = key_a(keys[e]), b = key_b(keys[e]);
+      if ((mid_img[e] - 0.5 * (ys_[a] + ys_[b])).norm() > tol) marked.push_back(keys[e]);
     }
     // Centroids: a triangle whose interior bends more than its edges show gets its longest edge split.
     std::vector<std::size_t> fresh_ids;
@@ -80,52 +108,20 @@ class Refiner {
     for (std::size_t i = 0; i < fresh_ids.size(); ++i) {
       const Tri& tr = tris_[fresh_ids[i]];
       const Vec3 flat = (ys_[tr[0]] + ys_[tr[1]] + ys_[tr[2]]) / 3.0;
-      if ((cen_img[i] - flat).norm() <= tol) continue;
-      int longest = 0;
-      double len = -1.0;
-      for (int c = 0; c < 3; ++c) {
-        const double l = (ys_[tr[c]] - ys_[tr[(c + 1) % 3]]).squaredNorm();
-        if (l > len) {
-          len = l;
-          longest = c;
-        }
-      }
-      const std::uint64_t k = edge_key(tr[longest], tr[(longest + 1) % 3]);
-      const auto it = std::lower_bound(keys.begin(), keys.end(), k);
-      mark(static_cast<std::size_t>(it - keys.begin()));
+      if ((cen_img[i] - flat).norm() > tol || !normal_follows_map(tr, cen_src[i])) marked.push_back(longest_edge_key(tr));
     }
-    if (tris_.size() + 2 * split.size() > max_triangles) {
-      xs_.resize(xs_.size() - split.size());
-      ys_.resize(ys_.size() - split.size());
-      return kOverCap;
-    }
-    subdivide(split);
-    return split.size();
+    return split_edges(std::move(marked), max_triangles);
   }
 
-  /// Splits every edge of the given triangles (used against self-intersections).
-  std::size_t split_triangles(const std::vector<std::uint32_t>& ids) {
-    std::vector<std::uint64_t> keys;
+  /// Splits every edge of the given triangles (used against self-intersections), with the closure. Returns
+  /// edges split, or kOverCap without splitting when the result would exceed max_triangles.
+  std::size_t split_triangles(const std::vector<std::uint32_t>& ids, std::size_t max_triangles) {
+    std::vector<std::uint64_t> marked;
     for (std::uint32_t t : ids) {
       const Tri& tr = tris_[t];
-      for (int c = 0; c < 3; ++c) keys.push_back(edge_key(tr[c], tr[(c + 1) % 3]));
+      for (int c = 0; c < 3; ++c) marked.push_back(edge_key(tr[c], tr[(c + 1) % 3]));
     }
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    std::vector<Vec3> mid_src(keys.size()), mid_img(keys.size());
-    for (std::size_t e = 0; e < keys.size(); ++e) {
-      const auto a = static_cast<std::uint32_t>(keys[e] >> 32), b = static_cast<std::uint32_t>(keys[e] & 0xffffffffu);
-      mid_src[e] = 0.5 * (xs_[a] + xs_[b]);
-    }
-    map_points(mid_src, mid_img);
-    std::unordered_map<std::uint64_t, std::uint32_t> split;
-    for (std::size_t e = 0; e < keys.size(); ++e) {
-      split.emplace(keys[e], static_cast<std::uint32_t>(xs_.size()));
-      xs_.push_back(mid_src[e]);
-      ys_.push_back(mid_img[e]);
-    }
-    subdivide(split);
-    return split.size();
+    return split_edges(std::move(marked), max_triangles);
   }
 
   /// Largest deviation over all edge midpoints and centroids of the current mesh.
@@ -137,28 +133,18 @@ class Refiner {
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     std::vector<Vec3> src(keys.size() + tris_.size()), img(src.size());
-    for (std::size_t e = 0; e < keys.size(); ++e) {
-      const auto a = static_cast<std::uint32_t>(keys[e] >> 32), b = static_cast<std::uint32_t>(keys[e] & 0xffffffffu);
-      src[e] = 0.5 * (xs_[a] + xs_[b]);
-    }
+    for (std::size_t e = 0; e < keys.size(); ++e) src[e] = midpoint(keys[e]);
     for (std::size_t t = 0; t < tris_.size(); ++t)
       src[keys.size() + t] = (xs_[tris_[t][0]] + xs_[tris_[t][1]] + xs_[tris_[t][2]]) / 3.0;
     map_points(src, img);
     double worst = 0.0;
-    for (std::size_t e = 0; e < keys.size(); ++e) {
-      const auto a = static_cast<std::uint32_t>(keys[e] >> 32), b = static_cast<std::uint32_t>(keys[e] & 0xffffffffu);
-      worst = std::max(worst, (img[e] - 0.5 * (ys_[a] + ys_[b])).norm());
-    }
+    for (std::size_t e = 0; e < keys.size(); ++e)
+      worst = std::max(worst, (img[e] - 0.5 * (ys_[key_a(keys[e])] + ys_[key_b(keys[e])])).norm());
     for (std::size_t t = 0; t < tris_.size(); ++t) {
       const Tri& tr = tris_[t];
       worst = std::max(worst, (img[keys.size() + t] - (ys_[tr[0]] + ys_[tr[1]] + ys_[tr[2]]) / 3.0).norm());
     }
     return worst;
-  }
-
-  void round_to_float() {
-    for (Vec3& y : ys_)
-      for (int c = 0; c < 3; ++c) y[c] = static_cast<double>(static_cast<float>(y[c]));
   }
 
   TriangleMesh result() const {
@@ -169,67 +155,146 @@ class Refiner {
   }
 
  private:
+  static std::uint32_t key_a(std::uint64_t k) { return static_cast<std::uint32_t>(k >> 32); }
+  static std::uint32_t key_b(std::uint64_t k) { return static_cast<std::uint32_t>(k & 0xffffffffu); }
+  Vec3 midpoint(std::uint64_t k) const { return 0.5 * (xs_[key_a(k)] + xs_[key_b(k)]); }
+
+  /// Corner c such that edge c (corner c to c+1) is the triangle's longest in the source; ties go to the
+  /// smallest edge key, so both triangles of a mesh agree on which of two equal edges is "the" longest.
+  int longest_corner(const Tri& tr) const {
+    int best = 0;
+    double best_len = -1.0;
+    std::uint64_t best_key = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double l = (xs_[tr[c]] - xs_[tr[(c + 1) % 3]]).squaredNorm();
+      const std::uint64_t k = edge_key(tr[c], tr[(c + 1) % 3]);
+      if (l > best_len || (l == best_len && k < best_key)) {
+        best = c;
+        best_len = l;
+        best_key = k;
+      }
+    }
+    return best;
+  }
+  std::uint64_t longest_edge_key(const Tri& tr) const {
+    const int c = longest_corner(tr);
+    return edge_key(tr[c], tr[(c + 1) % 3]);
+  }
+
+  /// Whether the flat image triangle faces the way the map turns the source triangle's normal: within
+  /// kMaxNormalTurnDegrees of cof(J) n at the centroid or at one of the corners (J jumps across the seam of a
+  /// local lattice, where a triangle that straddles it is a blend of the two sides). The chordal test alone
+  /// misses a thin triangle whose image is flipped over within the tolerance (in a face the map keeps plane,
+  /// such as the bottom of a plate sheared sideways), and a flipped triangle overlaps its neighbours.
+  ///
+  /// Slivers of the source (needles and caps in the sense of kSliverNeedleRatio and kSliverCapDegrees that the
+  /// sliver removal left) are exempt: bisection keeps their shape, so their image normal, off by about the
+  /// map's curvature times their aspect ratio, would never settle; the chordal test and the solid check still
+  /// hold them.
+  bool normal_follows_map(const Tri& tr, const Vec3& centroid) const {
+    if (is_sliver(xs_[tr[0]], xs_[tr[1]], xs_[tr[2]])) return true;
+    const Vec3 n_src = (xs_[tr[1]] - xs_[tr[0]]).cross(xs_[tr[2]] - xs_[tr[0]]);
+    const Vec3 n_img = (ys_[tr[1]] - ys_[tr[0]]).cross(ys_[tr[2]] - ys_[tr[0]]);
+    const double len = n_img.norm();
+    if (!(len > 0.0)) return false;
+    const double cos_limit = std::cos(kMaxNormalTurnDegrees * M_PI / 180.0);
+    const Vec3 samples[4] = {centroid, xs_[tr[0]], xs_[tr[1]], xs_[tr[2]]};
+    for (const Vec3& p : samples) {
+      // cof(J) n = det J J^-T n; det J > 0 where the stack is certified, so J^-T n has the same direction.
+      const Vec3 n_true = stack_.jacobian(p).inverse().transpose() * n_src;
+      const double d = n_true.norm();
+      if (d > 0.0 && n_img.dot(n_true) >= cos_limit * len * d) return true;
+    }
+    return false;
+  }
+
+  /// Marks `marked` plus the longest edge of every triangle that has a marked edge (transitively), checks the
+  /// cap, maps the new midpoints and subdivides.
+  std::size_t split_edges(std::vector<std::uint64_t> marked, std::size_t max_triangles) {
+    std::sort(marked.begin(), marked.end());
+    marked.erase(std::unique(marked.begin(), marked.end()), marked.end());
+    if (marked.empty()) {
+      std::fill(fresh_.begin(), fresh_.end(), 0);
+      return 0;
+    }
+    // Edge -> triangles, as a sorted list (16 bytes per half-edge; no hash table).
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> incident;
+    incident.reserve(3 * tris_.size());
+    for (std::size_t t = 0; t < tris_.size(); ++t)
+      for (int c = 0; c < 3; ++c)
+        incident.emplace_back(edge_key(tris_[t][c], tris_[t][(c + 1) % 3]), static_cast<std::uint32_t>(t));
+    std::sort(incident.begin(), incident.end());
+    std::unordered_set<std::uint64_t> split(marked.begin(), marked.end());
+    std::vector<std::uint64_t> queue = std::move(marked);
+    while (!queue.empty()) {
+      const std::uint64_t k = queue.back();
+      queue.pop_back();
+      auto it = std::lower_bound(incident.begin(), incident.end(), std::make_pair(k, std::uint32_t(0)));
+      for (; it != incident.end() && it->first == k; ++it) {
+        const std::uint64_t l = longest_edge_key(tris_[it->second]);
+        if (split.insert(l).second) queue.push_back(l);
+      }
+    }
+    incident.clear();
+    incident.shrink_to_fit();
+    if (tris_.size() + 2 * split.size() > max_triangles) return kOverCap;
+    std::vector<std::uint64_t> keys(split.begin(), split.end());
+    std::sort(keys.begin(), keys.end());  // deterministic vertex numbering
+    std::vector<Vec3> mid_src(keys.size()), mid_img(keys.size());
+    for (std::size_t e = 0; e < keys.size(); ++e) mid_src[e] = midpoint(keys[e]);
+    map_points(mid_src, mid_img);
+    std::unordered_map<std::uint64_t, std::uint32_t> index;
+    index.reserve(keys.size());
+    for (std::size_t e = 0; e < keys.size(); ++e) {
+      index.emplace(keys[e], static_cast<std::uint32_t>(xs_.size()));
+      xs_.push_back(mid_src[e]);
+      ys_.push_back(mid_img[e]);
+    }
+    subdivide(index);
+    return keys.size();
+  }
+
   void map_points(const std::vector<Vec3>& in, std::vector<Vec3>& out) const {
     if (in.empty()) return;
     stack_.map(in.front().data(), out.front().data(), in.size());
   }
 
-  // Conforming split: a triangle with k split edges becomes k+1 triangles, same winding.
+  // The 4T-LE partition: a triangle with its longest edge split is bisected there; each other split edge's
+  // midpoint is joined to the longest edge's midpoint. 1, 2 or 3 split edges give 2, 3 or 4 triangles, same
+  // winding. The closure guarantees that a triangle with any split edge has its longest edge split.
   void subdivide(const std::unordered_map<std::uint64_t, std::uint32_t>& split) {
-    if (split.empty()) {
-      std::fill(fresh_.begin(), fresh_.end(), 0);
-      return;
-    }
     std::vector<Tri> out;
     std::vector<unsigned char> fresh;
-    out.reserve(tris_.size() + 3 * split.size());
+    out.reserve(tris_.size() + 2 * split.size());
     fresh.reserve(out.capacity());
     auto emit = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
       out.push_back({a, b, c});
       fresh.push_back(1);
     };
     for (const Tri& tr : tris_) {
-      std::uint32_t m[3];
-      int count = 0;
-      for (int c = 0; c < 3; ++c) {
-        const auto it = split.find(edge_key(tr[c], tr[(c + 1) % 3]));
-        m[c] = it == split.end() ? UINT32_MAX : it->second;
-        count += it != split.end();
-      }
-      if (count == 0) {
+      const int r = longest_corner(tr);
+      const std::uint32_t v0 = tr[r], v1 = tr[(r + 1) % 3], v2 = tr[(r + 2) % 3];
+      const auto it0 = split.find(edge_key(v0, v1));
+      if (it0 == split.end()) {
         out.push_back(tr);
         fresh.push_back(0);
         continue;
       }
-      if (count == 3) {
-        emit(tr[0], m[0], m[2]);
-        emit(m[0], tr[1], m[1]);
-        emit(m[2], m[1], tr[2]);
-        emit(m[0], m[1], m[2]);
-        continue;
-      }
-      // Rotate so that edge 0 (v0 -> v1) is split, and for two splits edge 1 (v1 -> v2) too when possible.
-      int r = 0;
-      if (count == 1) {
-        while (m[r] == UINT32_MAX) ++r;
-      } else {
-        while (!(m[r] != UINT32_MAX && m[(r + 1) % 3] != UINT32_MAX)) ++r;
-      }
-      const std::uint32_t v0 = tr[r], v1 = tr[(r + 1) % 3], v2 = tr[(r + 2) % 3];
-      const std::uint32_t m0 = m[r], m1 = m[(r + 1) % 3];
-      if (count == 1) {
-        emit(v0, m0, v2);
+      const std::uint32_t m0 = it0->second;
+      const auto it1 = split.find(edge_key(v1, v2)), it2 = split.find(edge_key(v2, v0));
+      // Half (m0, v1, v2), with edge v1 -> v2.
+      if (it1 == split.end()) {
         emit(m0, v1, v2);
       } else {
-        emit(m0, v1, m1);
-        // Quad v0, m0, m1, v2: cut along the shorter diagonal (deformed lengths).
-        if ((ys_[v0] - ys_[m1]).squaredNorm() <= (ys_[m0] - ys_[v2]).squaredNorm()) {
-          emit(v0, m0, m1);
-          emit(v0, m1, v2);
-        } else {
-          emit(v0, m0, v2);
-          emit(m0, m1, v2);
-        }
+        emit(m0, v1, it1->second);
+        emit(it1->second, v2, m0);
+      }
+      // Half (v0, m0, v2), with edge v2 -> v0.
+      if (it2 == split.end()) {
+        emit(v0, m0, v2);
+      } else {
+        emit(m0, v2, it2->second);
+        emit(it2->second, v0, m0);
       }
     }
     tris_.swap(out);
@@ -241,6 +306,16 @@ class Refiner {
   std::vector<Tri> tris_;
   std::vector<unsigned char> fresh_;
 };
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string format_seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
+}
 
 std::string stage_label(const kernel::DeformationStack& stack, std::size_t i) {
   const std::string& name = stack.stage(i).name();
@@ -256,6 +331,7 @@ std::string_view to_string(WarpStatus s) {
     case WarpStatus::SolidOutsideLattice: return "solid_outside_lattice";
     case WarpStatus::SelfIntersecting: return "self_intersecting";
     case WarpStatus::TooManyTriangles: return "too_many_triangles";
+    case WarpStatus::TimeLimit: return "time_limit";
   }
   return "invalid_map";
 }
@@ -265,6 +341,8 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     throw kernel::InvalidArgument("warp_mesh: max_rounds and max_intersection_rounds must be >= 0");
   if (!(options.tolerance >= 0.0) && !(options.tolerance <= 0.0))
     throw kernel::InvalidArgument("warp_mesh: tolerance is not a number");
+  const auto t0 = std::chrono::steady_clock::now();
+  if (std::isnan(options.max_seconds)) throw kernel::InvalidArgument("warp_mesh: max_seconds is not a number");
   WarpResult result;
   WarpReport& rep = result.report;
   const TriangleMesh& mesh = solid.mesh();
@@ -332,25 +410,55 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     tol = WarpOptions::kDefaultRelativeTolerance * b.diagonal();
   }
   rep.tolerance = tol;
+  std::size_t pairs_left = 0;
+  int round = 0;
+  auto report_round = [&](std::size_t split, bool checked) {
+    if (!options.on_round) return;
+    WarpRoundInfo info;
+    info.round = round;
+    info.triangles = ref.triangles().size();
+    info.split_edges = split;
+    info.pairs_left = pairs_left;
+    info.checked = checked;
+    if (!options.on_round(info)) throw Cancelled();
+  };
+  auto out_of_time = [&] { return options.max_seconds > 0.0 && seconds_since(t0) > options.max_seconds; };
+  auto time_limit = [&](const std::string& during) {
+    rep.status = WarpStatus::TimeLimit;
+    rep.message = "the warp took more than " + format_seconds(options.max_seconds) + " (" + during + ", " +
+                  std::to_string(ref.triangles().size()) + " triangles after " + std::to_string(round) + " rounds)";
+    rep.seconds = seconds_since(t0);
+    return result;
+  };
+  // Returns false when a round would exceed the triangle cap; `timed_out` is set when the time is up.
+  bool timed_out = false;
   auto refine = [&](int max_rounds, double p0, double p1) {
     for (int r = 0; r < max_rounds; ++r) {
-      if (ref.triangles().size() > options.max_triangles) return false;
+      if (out_of_time()) {
+        timed_out = true;
+        return true;
+      }
       progress(p0 + (p1 - p0) * (1.0 - std::exp2(-r)));
       const std::size_t split = ref.refine_round(tol, options.max_triangles);
       if (split == Refiner::kOverCap) return false;
       ++rep.rounds;
+      ++round;
+      report_round(split, false);
       if (split == 0) return true;
     }
-    return ref.triangles().size() <= options.max_triangles;
+    return true;
   };
   if (!refine(options.max_rounds, 0.05, 0.6)) {
     rep.status = WarpStatus::TooManyTriangles;
     rep.message = "refinement to a chordal tolerance of " + std::to_string(tol) + " needs more than " +
                   std::to_string(options.max_triangles) + " triangles";
+    rep.seconds = seconds_since(t0);
     return result;
   }
+  if (timed_out) return time_limit("refining to the chordal tolerance");
 
   for (;;) {
+    if (out_of_time()) return time_limit("before the solid check");
     TriangleMesh out = ref.result();
     if (options.float32_vertices) {
       for (Vec3& y : out.vertices)
@@ -358,8 +466,9 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     }
     progress(0.7);
     MeshCheck check;
+    std::vector<std::uint32_t> intersecting;
     if (options.check_self_intersections) {
-      check = check_mesh(out);
+      check = check_mesh(out, &intersecting);
     } else {
       std::size_t nm_edges = 0, inconsistent = 0;
       check_mesh_combinatorics(out, check.boundary_edges, nm_edges, check.non_manifold_vertices, inconsistent,
@@ -373,9 +482,12 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     rep.manifold = check.manifold;
     rep.outward = check.outward;
     rep.self_intersections = check.self_intersections;
+    rep.degenerate_triangles = check.degenerate_triangles;
     rep.volume_mesh = check.volume;
-    if (check.self_intersections == 0 || rep.intersection_rounds >= options.max_intersection_rounds) {
-      if (check.self_intersections > 0) {
+    pairs_left = check.self_intersections + check.degenerate_triangles;
+    report_round(0, true);
+    if (pairs_left == 0 || rep.intersection_rounds >= options.max_intersection_rounds) {
+      if (pairs_left > 0) {
         rep.status = WarpStatus::SelfIntersecting;
         rep.message = "the warped mesh still self-intersects after " + std::to_string(rep.intersection_rounds) +
                       " extra refinements: " + check.first_problem;
@@ -383,14 +495,20 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
       result.mesh = std::move(out);
       break;
     }
+    out = TriangleMesh();
     // Refine the intersecting triangles (their neighbours get conforming splits), then settle the tolerance again.
     ++rep.intersection_rounds;
-    ref.split_triangles(self_intersecting_triangles(out));
-    if (!refine(options.max_rounds, 0.75, 0.8)) {
+    const std::size_t split = ref.split_triangles(intersecting, options.max_triangles);
+    ++round;
+    if (split != Refiner::kOverCap) report_round(split, false);
+    if (split == Refiner::kOverCap || !refine(options.max_rounds, 0.75, 0.8)) {
       rep.status = WarpStatus::TooManyTriangles;
-      rep.message = "removing self-intersections needs more than " + std::to_string(options.max_triangles) + " triangles";
+      rep.message = "removing self-intersections needs more than " + std::to_string(options.max_triangles) +
+                    " triangles (" + check.first_problem + ")";
+      rep.seconds = seconds_since(t0);
       return result;
     }
+    if (timed_out) return time_limit("removing self-intersections (" + check.first_problem + ")");
   }
   rep.triangles_out = result.mesh.triangles.size();
   rep.vertices_out = result.mesh.vertices.size();
@@ -408,6 +526,7 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
     rep.message = "the warped mesh failed the solid checks: closed " + std::to_string(rep.closed) + ", manifold " +
                   std::to_string(rep.manifold) + ", outward " + std::to_string(rep.outward);
   }
+  rep.seconds = seconds_since(t0);
   progress(1.0);
   return result;
 }
