@@ -25,7 +25,9 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,17 +48,44 @@ CLI::App* lattice_parent(CLI::App& app) {
   return lattice;
 }
 
-/// Progress on stderr, only when it is a terminal (CLI.md); one update per percent.
+/// Progress on stderr, only when it is a terminal (CLI.md); one update per percent. Some library loops report
+/// from their worker threads (the level-set quadrature), so the state is guarded.
 solids::ProgressFn terminal_progress(const std::string& what) {
   if (!stderr_is_terminal()) return {};
-  auto last = std::make_shared<int>(-1);
-  return [what, last](double f) {
+  struct State {
+    std::mutex mutex;
+    int last = -1;
+  };
+  auto state = std::make_shared<State>();
+  return [what, state](double f) {
     const int pct = static_cast<int>(100.0 * f);
-    if (pct != *last) {
-      *last = pct;
+    const std::lock_guard<std::mutex> lock(state->mutex);
+    if (pct != state->last) {
+      state->last = pct;
       std::fprintf(stderr, "\r%s: %3d%%%s", what.c_str(), pct, pct >= 100 ? "\n" : "");
       std::fflush(stderr);
     }
+    return true;
+  };
+}
+
+/// The mesh warp's rounds on stderr, only when it is a terminal: round, triangles and what the last solid
+/// check left (one line each, so a long refinement shows where it is).
+std::function<bool(const solids::WarpRoundInfo&)> terminal_rounds() {
+  if (!stderr_is_terminal()) return {};
+  auto checked_once = std::make_shared<bool>(false);  // no pairs to tell of before the first solid check
+  return [checked_once](const solids::WarpRoundInfo& r) {
+    *checked_once = *checked_once || r.checked;
+    if (r.checked)
+      std::fprintf(stderr, "\rffd warp: round %d, %zu triangles, checked: %zu intersecting pairs left\n", r.round,
+                   r.triangles, r.pairs_left);
+    else if (*checked_once)
+      std::fprintf(stderr, "\rffd warp: round %d, %zu triangles, %zu edges split, %zu pairs left\n", r.round, r.triangles,
+                   r.split_edges, r.pairs_left);
+    else
+      std::fprintf(stderr, "\rffd warp: round %d, %zu triangles, %zu edges split (not checked yet)\n", r.round,
+                   r.triangles, r.split_edges);
+    std::fflush(stderr);
     return true;
   };
 }
@@ -253,6 +282,10 @@ void run_classify(const ClassifyArgs& a) {
 // ---------------------------------------------------------------------------------------------------------
 // warp
 
+/// Default --max-seconds of a mesh warp: the fixtures take well under a second; a refinement that is still going
+/// after a minute is better refused, with the option named, than left running.
+constexpr double kDefaultWarpSeconds = 60.0;
+
 struct WarpArgs {
   std::string in;
   std::string out;
@@ -264,6 +297,9 @@ struct WarpArgs {
   std::string grid;
   std::size_t max_voxels = solids::VdbWarpOptions().max_voxels;
   std::size_t max_triangles = solids::WarpOptions().max_triangles;
+  double max_seconds = kDefaultWarpSeconds;
+  double adaptivity = 0.0;
+  bool adaptivity_given = false;
 };
 
 // Level sets: `ffd warp IN.vdb OUT.vdb --stack STACK [--json]` — inverse resampling (DESIGN.md §4). The stack
@@ -303,41 +339,46 @@ void warp_level_set_file(const WarpArgs& a) {
   std::cout << j.dump() << "\n";
 }
 
-void run_warp(const WarpArgs& a) {
-  check_grid_option(a.in, a.grid);
-  const std::string in_ext = io::file_extension(a.in), out_ext = io::file_extension(a.out);
-  if (in_ext == ".vdb") {
-    if (out_ext != ".vdb") throw Failure(kExitUsage, "OUT must be a .vdb file when IN is a level set");
-    warp_level_set_file(a);
-    return;
-  }
-  if (!io::is_mesh_file_extension(in_ext))
-    throw Failure(kExitUsage, a.in + ": warp needs a mesh (.stl .off .obj .ply) or a level set (.vdb)");
-  if (!io::is_mesh_file_extension(out_ext))
-    throw Failure(kExitUsage, a.out + ": OUT must be a mesh file (.stl .off .obj .ply) when IN is a mesh");
+// Meshes (and level sets to meshes): adaptive refinement to the chordal tolerance, checked by CGAL (DESIGN.md §4).
+void warp_to_mesh(const WarpArgs& a, const std::string& in_ext, const std::string& out_ext) {
   if (a.tolerance_given && !(std::isfinite(a.tolerance) && a.tolerance > 0.0))
     throw Failure(kExitUsage, "--tolerance must be a positive number (model units)");
   if (a.ascii && out_ext != ".stl") throw Failure(kExitUsage, "--ascii applies to .stl output only");
+  if (a.max_triangles == 0) throw Failure(kExitUsage, "--max-triangles must be a positive integer");
+  if (!(a.max_seconds > 0.0)) throw Failure(kExitUsage, "--max-seconds must be a positive number");
+  if (!(a.adaptivity >= 0.0 && a.adaptivity <= 1.0)) throw Failure(kExitUsage, "--adaptivity must be between 0 and 1");
+  if (a.adaptivity_given && in_ext != ".vdb") throw Failure(kExitUsage, "--adaptivity applies to a level set (.vdb) IN only");
   const kernel::DeformationStack stack = io::read_stack(a.stack);
-  io::MeshReadResult read = io::read_mesh(a.in);
-  for (const std::string& w : read.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
   std::unique_ptr<solids::MeshSolid> solid;
-  try {
-    solid = std::make_unique<solids::MeshSolid>(std::move(read.mesh), read.report.repair.shells);
-  } catch (const kernel::InvalidArgument& e) {
-    throw io::ParseError(a.in, e.what());
+  if (in_ext == ".vdb") {
+    // Level set in, mesh out: the source's zero level as a mesh, then the mesh warp (the map is applied to the
+    // exact surface of the extraction, refined to the tolerance, rather than resampled on voxels).
+    const std::unique_ptr<solids::VdbSolid> ls = io::read_vdb(a.in, a.grid);
+    solid = std::make_unique<solids::MeshSolid>(solid_mesh_of_level_set(*ls, a.adaptivity, a.in));
+  } else {
+    io::MeshReadResult read = io::read_mesh(a.in);
+    for (const std::string& w : read.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
+    try {
+      solid = std::make_unique<solids::MeshSolid>(std::move(read.mesh), read.report.repair.shells);
+    } catch (const kernel::InvalidArgument& e) {
+      throw io::ParseError(a.in, e.what());
+    }
   }
   solids::WarpOptions o;
-  if (a.max_triangles == 0) throw Failure(kExitUsage, "--max-triangles must be a positive integer");
   o.max_triangles = a.max_triangles;
+  o.max_seconds = a.max_seconds;
   o.tolerance = a.tolerance;
   o.float32_vertices = out_ext == ".stl" && !a.ascii;  // binary STL stores float32: check what is written
   o.progress = terminal_progress("ffd warp");
+  o.on_round = terminal_rounds();
   const solids::WarpResult r = solids::warp_mesh(*solid, stack, o);
   const solids::WarpReport& rep = r.report;
   if (rep.status == solids::WarpStatus::TooManyTriangles)
     throw Failure(kExitInvalidInput, a.in + ": " + rep.message + "; raise --max-triangles (now " +
                                          std::to_string(a.max_triangles) + ") or --tolerance; nothing written");
+  if (rep.status == solids::WarpStatus::TimeLimit)
+    throw Failure(kExitInvalidInput, a.in + ": " + rep.message + "; raise --max-seconds (now " + format_double(a.max_seconds) +
+                                         ") or --tolerance; nothing written");
   if (!rep.ok()) throw Failure(kExitInvalidResult, a.stack + ": " + rep.message + "; nothing written");
   io::MeshWriteOptions wo;
   wo.ascii = a.ascii;
@@ -353,12 +394,14 @@ void run_warp(const WarpArgs& a) {
     j["volume_mesh"] = number_json(rep.volume_mesh);
     j["max_chordal_error"] = number_json(rep.max_chordal_error);
     j["outward"] = rep.outward;
+    j["degenerate_triangles"] = rep.degenerate_triangles;
     j["vertices_out"] = rep.vertices_out;
     j["tolerance"] = rep.tolerance;
     j["volume_exact_error_estimate"] = number_json(rep.volume_exact_error);
     j["refinement_rounds"] = rep.rounds;
     j["slivers_removed"] = rep.slivers_removed;
     j["intersection_rounds"] = rep.intersection_rounds;
+    j["seconds"] = rep.seconds;
     j["input"] = a.in;
     j["output"] = a.out;
     std::cout << j.dump(2) << "\n";
@@ -372,6 +415,22 @@ void run_warp(const WarpArgs& a) {
     std::cout << s.str();
   }
   std::cout.flush();
+}
+
+void run_warp(const WarpArgs& a) {
+  check_grid_option(a.in, a.grid);
+  const std::string in_ext = io::file_extension(a.in), out_ext = io::file_extension(a.out);
+  const bool in_mesh = io::is_mesh_file_extension(in_ext) || in_ext == ".3mf";
+  if (in_ext == ".vdb" && out_ext == ".vdb") {
+    if (a.adaptivity_given) throw Failure(kExitUsage, "--adaptivity applies to a level set warped to a mesh (OUT a mesh file)");
+    warp_level_set_file(a);
+    return;
+  }
+  if (!in_mesh && in_ext != ".vdb")
+    throw Failure(kExitUsage, a.in + ": warp needs a mesh (.stl .off .obj .ply .3mf) or a level set (.vdb)");
+  if (!io::is_mesh_file_extension(out_ext))
+    throw Failure(kExitUsage, a.out + ": OUT must be a mesh file (.stl .off .obj .ply), or a .vdb when IN is a level set");
+  warp_to_mesh(a, in_ext, out_ext);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -422,9 +481,9 @@ void add_commands(CLI::App& app) {
   }
   {
     auto args = std::make_shared<WarpArgs>();
-    CLI::App* cmd = app.add_subcommand("warp", "Deformed solid written to OUT (mesh -> mesh, .vdb -> .vdb)");
-    cmd->add_option("IN", args->in, "Input solid (.stl .off .obj .ply, or .vdb)")->required();
-    cmd->add_option("OUT", args->out, "Output file (same kind as IN; written atomically)")->required();
+    CLI::App* cmd = app.add_subcommand("warp", "Deformed solid written to OUT (mesh -> mesh, .vdb -> .vdb or mesh)");
+    cmd->add_option("IN", args->in, "Input solid (.stl .off .obj .ply .3mf, or .vdb)")->required();
+    cmd->add_option("OUT", args->out, "Output file (a mesh, or a .vdb for a .vdb IN; written atomically)")->required();
     cmd->add_option("--stack", args->stack, "Deformation stack (JSON)")->required();
     CLI::Option* tol = cmd->add_option("--tolerance", args->tolerance,
                                        "Chordal tolerance in model units (default 1e-3 of the deformed bounding-box "
@@ -437,9 +496,16 @@ void add_commands(CLI::App& app) {
     cmd->add_option("--max-triangles", args->max_triangles,
                     "Meshes: refuse a warp whose refinement would need more triangles than this (default " +
                         std::to_string(solids::WarpOptions().max_triangles) + ")");
+    cmd->add_option("--max-seconds", args->max_seconds,
+                    "Meshes: refuse a warp still refining after this many seconds (default " +
+                        format_double(kDefaultWarpSeconds) + ")");
+    CLI::Option* adapt = cmd->add_option("--adaptivity", args->adaptivity,
+                                         "Level set -> mesh: volumeToMesh adaptivity of the extraction, 0 to 1 "
+                                         "(default 0)");
     add_grid_option(cmd, args->grid);
-    cmd->callback([args, tol] {
+    cmd->callback([args, tol, adapt] {
       args->tolerance_given = tol->count() > 0;
+      args->adaptivity_given = adapt->count() > 0;
       run_warp(*args);
     });
   }

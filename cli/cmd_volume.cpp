@@ -17,6 +17,7 @@
 #include "ffd/kernel/lattice.hpp"
 #include "ffd/solids/implicit.hpp"
 #include "ffd/solids/implicit_handset.hpp"
+#include "ffd/solids/mesh_repair.hpp"
 #include "ffd/solids/mesh_solid.hpp"
 #include "ffd/solids/mesh_warp.hpp"
 #include "ffd/solids/render.hpp"
@@ -114,13 +115,29 @@ double default_voxel(const Box3& b) {
   return (b.hi - b.lo).maxCoeff() / kCellsAcross;
 }
 
-/// A closed, outward mesh of a level set, or exit 3 when OpenVDB's surface is not a valid solid.
-solids::TriangleMesh checked_mesh(const solids::VdbSolid& ls, const std::string& what) {
-  solids::TriangleMesh mesh = solids::level_set_to_mesh(ls);
-  const solids::MeshCheck c = solids::check_mesh(mesh);
-  if (!c.ok()) throw Failure(kExitInvalidResult, what + ": the extracted surface is not a valid solid (" + c.first_problem + "); nothing written");
-  return mesh;
+}  // namespace
+
+// OpenVDB places each cell's point inside the cell; where the part's faces lie on voxel planes (a bracket
+// 40 x 20 x 4 at voxel 0.25) the zero crossings fall on voxel corners and two cells' points coincide in float:
+// the quads between them are then degenerate triangles (CGAL reports each as a pair (f, f), "triangles N and
+// N"), and the extraction was refused. The polygons go through the readers' repair instead: coincident points
+// merged, collapsed polygons dropped, zero-area triangles removed by edge collapses and flips, then the closed,
+// manifold and self-intersection checks (docs/warp-refinement.md).
+solids::TriangleMesh solid_mesh_of_level_set(const solids::VdbSolid& ls, double adaptivity, const std::string& what) {
+  solids::TriangleMesh raw = solids::level_set_to_mesh(ls, adaptivity);
+  solids::PolygonSoup soup;
+  soup.points = std::move(raw.vertices);
+  soup.polygons.reserve(raw.triangles.size());
+  for (const auto& t : raw.triangles) soup.polygons.push_back({t[0], t[1], t[2]});
+  raw.triangles.clear();
+  raw.triangles.shrink_to_fit();
+  const solids::MeshRepairResult r = solids::repair_polygon_soup(std::move(soup));
+  if (!r.ok())
+    throw Failure(kExitInvalidResult, what + ": the extracted surface is not a valid solid (" + r.report.problem + "); nothing written");
+  return r.mesh;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------------------------
 // convert
@@ -128,16 +145,18 @@ solids::TriangleMesh checked_mesh(const solids::VdbSolid& ls, const std::string&
 struct ConvertArgs {
   std::string in, out, grid;
   double voxel = 0.0;
+  double adaptivity = 0.0;
   double half_width = 3.0;
   std::size_t max_voxels = solids::LevelSetOptions().max_voxels;
 };
 
 void run_convert(const ConvertArgs& a) {
   const std::string ie = io::file_extension(a.in), oe = io::file_extension(a.out);
-  const bool in_mesh = io::is_mesh_file_extension(ie), out_mesh = io::is_mesh_file_extension(oe);
+  const bool in_mesh = io::is_mesh_file_extension(ie) || ie == ".3mf", out_mesh = io::is_mesh_file_extension(oe);
   if (a.voxel != 0.0 && !(a.voxel > 0.0 && std::isfinite(a.voxel))) throw Failure(kExitUsage, "--voxel must be a positive number (model units)");
   if (!(a.half_width >= 2.0 && a.half_width <= 64.0)) throw Failure(kExitUsage, "--half-width must be between 2 and 64 voxels");
-  if (!(in_mesh || ie == ".vdb" || ie == ".json")) throw Failure(kExitUsage, a.in + ": IN must be a mesh, a .vdb level set or an implicit .json");
+  if (!(a.adaptivity >= 0.0 && a.adaptivity <= 1.0)) throw Failure(kExitUsage, "--adaptivity must be between 0 and 1");
+  if (!(in_mesh || ie == ".vdb" || ie == ".json")) throw Failure(kExitUsage, a.in + ": IN must be a mesh (.stl .off .obj .ply .3mf), a .vdb level set or an implicit .json");
   if (!(out_mesh || oe == ".vdb")) throw Failure(kExitUsage, a.out + ": OUT must be a mesh (.stl .off .obj .ply) or a .vdb level set");
   if ((in_mesh && out_mesh) || (ie == ".vdb" && oe == ".vdb"))
     throw Failure(kExitUsage, "convert changes the representation: mesh <-> level set, or implicit -> either");
@@ -176,10 +195,17 @@ void run_convert(const ConvertArgs& a) {
     std::cout << line.str();
     return;
   }
-  const solids::TriangleMesh mesh = checked_mesh(*ls, a.in);
+  const solids::TriangleMesh mesh = solid_mesh_of_level_set(*ls, a.adaptivity, a.in);
   io::write_mesh(a.out, mesh);
-  std::cout << a.out << ": " << mesh.triangles.size() << " triangles, closed, manifold, outward; volume "
-            << format_double(solids::mesh_volume(mesh)) << "\n";
+  // The volume change against the level set's own volume (its voxel quadrature): what the extraction (and the
+  // adaptivity's coarser polygons) cost.
+  const double v_mesh = solids::mesh_volume(mesh);
+  const double v_ls = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions()).volume;
+  std::ostringstream line;
+  line << a.out << ": " << mesh.triangles.size() << " triangles (adaptivity " << a.adaptivity
+       << "), closed, manifold, outward; volume " << format_double(v_mesh) << " (level set " << format_double(v_ls)
+       << ", change " << std::showpos << std::setprecision(3) << 100.0 * (v_mesh - v_ls) / v_ls << "%)\n";
+  std::cout << line.str();
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -322,10 +348,13 @@ const Registrar kVolumeCommands(60, [](CLI::App& app) {
   {
     auto args = std::make_shared<ConvertArgs>();
     CLI::App* cmd = app.add_subcommand("convert", "Mesh <-> level set, implicit -> level set or mesh");
-    cmd->add_option("IN", args->in, "Input: mesh (.stl .off .obj .ply), level set (.vdb) or implicit (.json)")->required();
+    cmd->add_option("IN", args->in, "Input: mesh (.stl .off .obj .ply .3mf), level set (.vdb) or implicit (.json)")->required();
     cmd->add_option("OUT", args->out, "Output: level set (.vdb) or mesh")->required();
     cmd->add_option("--voxel", args->voxel, "Voxel size, model units (default: 1/200 of the longest side)");
     cmd->add_option("--half-width", args->half_width, "Narrow-band half width, voxels (default 3)");
+    cmd->add_option("--adaptivity", args->adaptivity,
+                    "Level set -> mesh: OpenVDB's volumeToMesh adaptivity, 0 (every voxel, default) to 1 (fewest "
+                    "triangles where the surface is flat)");
     add_grid_option(cmd, args->grid);
     cmd->add_option("--max-voxels", args->max_voxels,
                     "Refuse a level set of more narrow-band voxels than this (default " +

@@ -10,6 +10,11 @@
 #include <string>
 #include <vector>
 
+namespace ffd::solids {
+class VdbSolid;
+struct TriangleMesh;
+}  // namespace ffd::solids
+
 namespace ffd::cli {
 
 /// Exit codes of CLI.md.
@@ -44,6 +49,11 @@ bool stderr_is_terminal();
 void add_grid_option(CLI::App* cmd, std::string& grid);
 /// Usage error (exit 2) when --grid was given for a solid that is not a .vdb file.
 void check_grid_option(const std::string& solid_path, const std::string& grid);
+
+/// The zero level of a level set as a closed, outward, 2-manifold mesh without self-intersections or
+/// degenerate triangles (OpenVDB's volumeToMesh at `adaptivity`, then the mesh repair of the readers), or exit
+/// 3 naming `what` and the problem. Defined with `convert` (cmd_volume.cpp).
+solids::TriangleMesh solid_mesh_of_level_set(const solids::VdbSolid& ls, double adaptivity, const std::string& what);
 
 /// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
 std::string format_double(double v);
