@@ -6,6 +6,7 @@ ffd_add_test(ffd_test_mesh
     ${CMAKE_CURRENT_LIST_DIR}/mesh_mass_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_classify_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_warp_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/mesh_warp_local_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_edge_cases_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_cli_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mesh_fuzz_regressions_test.cpp

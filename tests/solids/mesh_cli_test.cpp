@@ -218,6 +218,72 @@ TEST_CASE("mesh_cli: warp writes a valid mesh and reports per CLI.md", "[cli][me
   CHECK_FALSE(fs::exists(capped));
 }
 
+TEST_CASE("mesh_cli: level set -> mesh where the part's faces lie on voxel planes, and with --adaptivity",
+          "[cli][mesh_cli][convert]") {
+  // The bracket (40 x 20 x 4, faces at multiples of 0.25) at voxel 0.25: OpenVDB's points of adjacent cells
+  // coincide on the faces, and the extraction was refused as "120 intersecting triangle pairs; the first:
+  // triangles 46109 and 46109". The repair of the extracted polygons makes it a valid solid.
+  const std::string vdb = dir() + "/bracket025.vdb", stl = dir() + "/bracket025.stl";
+  REQUIRE(run("convert " + q(kData + "bracket.off") + " " + q(vdb) + " --voxel 0.25").code == 0);
+  const Run r = run("convert " + q(vdb) + " " + q(stl));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto back = ffd::io::read_mesh(stl);
+  const auto check = ffd::solids::check_mesh(back.mesh);
+  INFO(check.first_problem);
+  CHECK(check.ok());
+  CHECK(r.out.find(std::to_string(back.mesh.triangles.size()) + " triangles") != std::string::npos);
+  CHECK(r.out.find("change ") != std::string::npos);
+  // Adaptivity: far fewer triangles for the flat faces, still a valid solid, the volume change reported.
+  const std::string coarse = dir() + "/bracket025_a.stl";
+  const Run a = run("convert " + q(vdb) + " " + q(coarse) + " --adaptivity 0.5");
+  INFO(a.err);
+  REQUIRE(a.code == 0);
+  const auto small = ffd::io::read_mesh(coarse);
+  CHECK(small.mesh.triangles.size() * 5 < back.mesh.triangles.size());
+  CHECK(ffd::solids::check_mesh(small.mesh).ok());
+  CHECK(run("convert " + q(vdb) + " " + q(coarse) + " --adaptivity 1.5").code == 2);
+}
+
+TEST_CASE("mesh_cli: warp takes a level set or a .3mf to a mesh, and --max-seconds refuses naming itself",
+          "[cli][mesh_cli]") {
+  const std::string bent = bent_stack();
+  SECTION("level set in, mesh out") {
+    const std::string vdb = dir() + "/part.vdb", out = dir() + "/part_from_vdb.stl";
+    REQUIRE(run("convert " + q(kData + "freecad_part_bin.stl") + " " + q(vdb) + " --voxel 0.5").code == 0);
+    const Run w = run("warp " + q(vdb) + " " + q(out) + " --stack " + q(bent) + " --json");
+    INFO(w.err);
+    REQUIRE(w.code == 0);
+    const auto j = nlohmann::json::parse(w.out);
+    CHECK(j["closed"] == true);
+    CHECK(j["self_intersections"] == 0);
+    CHECK(ffd::solids::check_mesh(ffd::io::read_mesh(out).mesh).ok());
+    CHECK(run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(out) + " --stack " + q(bent) + " --adaptivity 0.2")
+              .code == 2);
+  }
+  SECTION(".3mf in") {
+    if (!ffd::io::can_read_3mf()) return;
+    const std::string out = dir() + "/bracket_from_3mf.off";
+    const std::string fit = dir() + "/fit_3mf.json";
+    REQUIRE(run("lattice fit " + q(kData + "bracket.3mf") + " --degree 2 2 2 -o " + q(fit)).code == 0);
+    const Run w = run("warp " + q(kData + "bracket.3mf") + " " + q(out) + " --stack " + q(fit));
+    INFO(w.err);
+    CHECK(w.code == 0);
+    CHECK(ffd::io::read_mesh(out).mesh.triangles.size() > 0);
+  }
+  SECTION("time budget") {
+    const std::string out = dir() + "/timed.stl";
+    fs::remove(out);
+    const Run t = run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(out) + " --stack " + q(bent) +
+                      " --max-seconds 1e-6");
+    CHECK(t.code == 1);
+    CHECK(t.err.find("--max-seconds") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    CHECK(run("warp " + q(kData + "freecad_part_bin.stl") + " " + q(out) + " --stack " + q(bent) + " --max-seconds 0")
+              .code == 2);
+  }
+}
+
 TEST_CASE("mesh_cli: OpenSCAD renders our warped STL minus a cube without CGAL errors", "[cli][mesh_cli][openscad]") {
   if (std::system("command -v openscad > /dev/null 2>&1") != 0) {
     WARN("openscad is not on PATH: skipping the real-client test (install it with apt-get install openscad)");
