@@ -341,6 +341,40 @@ TEST_CASE("ffd check: bends and twists of 90 degrees and more are valid by the b
   }
 }
 
+TEST_CASE("ffd warp: an OpenSCAD strap through a certified 180-degree bend is a valid solid", "[cli][warp]") {
+  // tests/data/mesh/strap.scad (exported by OpenSCAD 2021) lies inside [0,82] x [0,14] x [0,6]; the global
+  // lattice on that box bends it by 180 degrees toward +y.
+  ffd::test::BarShape box;
+  box.length = 82.0;
+  box.width = 14.0;
+  box.height = 6.0;
+  ffd::io::write_stack(one_stage(ffd::test::bent_bar(180.0, 8, box), "bend180"), file("strap_bend.json"));
+  const std::string strap = std::string(FFD_TEST_DATA_DIR) + "/mesh/strap_bin.stl";
+  const Run check = run_ffd("check strap_bend.json --solid '" + strap + "' --json");
+  REQUIRE(check.code == 0);
+  const json c = json::parse(check.out);
+  CHECK(c["verdict"] == "valid");
+  CHECK(contains(c["stages"][0]["rule"].get<std::string>(), "boundary_embedding"));
+  CHECK(c["stages"][0]["solid_fit"]["fits"] == true);
+
+  const Run warp = run_ffd("warp '" + strap + "' strap_bent.stl --stack strap_bend.json --json");
+  REQUIRE(warp.code == 0);
+  const json w = json::parse(warp.out);
+  CHECK(w["closed"] == true);
+  CHECK(w["manifold"] == true);
+  CHECK(w["self_intersections"] == 0);
+  CHECK(w["triangles_out"].get<long>() > w["triangles_in"].get<long>());  // the flat faces had to bend
+  // The mesh's volume approaches the exact volume of the bent solid within the chordal tolerance's effect.
+  const double exact = w["volume_exact"].get<double>(), mesh = w["volume_mesh"].get<double>();
+  CHECK(std::abs(mesh - exact) <= 1e-2 * exact);
+  // The bend turned the strap around: its far end now points back along -x, above the near end.
+  const Run mass = run_ffd("mass strap_bent.stl --json");
+  REQUIRE(mass.code == 0);
+  const json m = json::parse(mass.out);
+  CHECK(std::abs(m["volume"].get<double>() - mesh) <= 1e-9 * mesh);
+  CHECK(m["centroid"][1].get<double>() > 14.0);  // the centroid of a half-ring of radius 82/pi lies off the strap
+}
+
 TEST_CASE("ffd check: a global affine scaling is valid, and a two-stage stack reports both stages", "[cli][check]") {
   const Frame frame = Frame::axis_aligned(Vec3(-1, -1, -1), Vec3(1, 1, 1));
   const BernsteinLattice grow = ffd::test::affine_lattice(frame, {2, 2, 2}, 1.5 * ffd::test::Mat3::Identity(), Vec3::Zero());
