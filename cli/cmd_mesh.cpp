@@ -48,7 +48,7 @@ CLI::App* lattice_parent(CLI::App& app) {
   return lattice;
 }
 
-/// Progress on stderr, only when it is a terminal (CLI.md); one update per percent. The libraries call it from
+/// Progress on stderr, only when it is a terminal (README, "Using ffd"); one update per percent. The libraries call it from
 /// the calling thread only (ffd/kernel/progress.hpp); the lock keeps it safe for any other caller too.
 solids::ProgressFn terminal_progress(const std::string& what) {
   if (!stderr_is_terminal()) return {};
@@ -339,7 +339,7 @@ void warp_level_set_file(const WarpArgs& a) {
   std::cout << j.dump() << "\n";
 }
 
-// Meshes (and level sets to meshes): adaptive refinement to the chordal tolerance, checked by CGAL (DESIGN.md §4).
+// Meshes (and level sets to meshes): adaptive refinement to the chordal tolerance, checked by CGAL (docs/warp-refinement.md).
 void warp_to_mesh(const WarpArgs& a, const std::string& in_ext, const std::string& out_ext) {
   if (a.tolerance_given && !(std::isfinite(a.tolerance) && a.tolerance > 0.0))
     throw Failure(kExitUsage, "--tolerance must be a positive number (model units)");
