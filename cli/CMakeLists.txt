@@ -1,7 +1,20 @@
 # The `ffd` program: argument parsing (CLI11) and calls into the libraries, nothing else.
-# Each command file registers its subcommands (command_registry.hpp); the lists below are per area.
-set(FFD_CLI_SOURCES main.cpp common.cpp)
-include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
-add_executable(ffd ${FFD_CLI_SOURCES})
-target_link_libraries(ffd PRIVATE ffd_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+#   main.cpp, common.*   dispatch, exit codes, shared option handling
+#   commands/            one file per area; each registers its subcommands (common.hpp)
+#   report/              the one writer of each report (certificate, mass, warp), JSON and text (docs/cli.md)
+add_executable(ffd
+  main.cpp
+  common.cpp
+  commands/stack.cpp
+  commands/solid.cpp
+  commands/warp.cpp
+  commands/convert.cpp
+  commands/demo.cpp
+  report/json.cpp
+  report/certificate.cpp
+  report/mass.cpp
+  report/warp.cpp
+)
+target_include_directories(ffd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ffd PRIVATE ffd_io ffd_solids ffd_demo CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(ffd PRIVATE FFD_VERSION="${PROJECT_VERSION}")

@@ -1,11 +1,16 @@
 #include "common.hpp"
 
-#include "ffd/io/atomic_file.hpp"
-#include "ffd/io/solid_file.hpp"
+#include "ffd/io/core/atomic_file.hpp"
+#include "ffd/io/core/paths.hpp"
+#include "ffd/io/solid/file.hpp"
+#include "ffd/solids/core/validity.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <mutex>
 
 #include <unistd.h>
 
@@ -18,6 +23,38 @@ std::vector<std::pair<int, std::function<void(CLI::App&)>>>& registrations() {
 
 Registrar::Registrar(int order, std::function<void(CLI::App&)> add) {
   registrations().emplace_back(order, std::move(add));
+}
+
+CLI::App* lattice_parent(CLI::App& app) {
+  // CLI11 2.1.2 has no get_subcommand_no_throw (get_subcommand(name) throws): scan the definitions.
+  for (CLI::App* sub : app.get_subcommands(std::function<bool(CLI::App*)>{})) {
+    if (sub->get_name() == "lattice") return sub;
+  }
+  CLI::App* lattice = app.add_subcommand("lattice", "Create deformation stacks (lattice init, lattice fit)");
+  lattice->require_subcommand(1);
+  return lattice;
+}
+
+std::function<bool(double)> terminal_progress(const std::string& what) {
+  if (!stderr_is_terminal()) return {};
+  struct State {
+    std::mutex mutex;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    int last = -1;
+  };
+  auto state = std::make_shared<State>();
+  return [what, state](double f) {
+    const int pct = static_cast<int>(100.0 * f);
+    const std::lock_guard<std::mutex> lock(state->mutex);
+    // Quiet for the first second: a quick call prints nothing; a long one shows where it is.
+    if (state->last < 0 && std::chrono::steady_clock::now() - state->start < std::chrono::seconds(1)) return true;
+    if (pct != state->last) {
+      state->last = pct;
+      std::fprintf(stderr, "\r%s: %3d%%%s", what.c_str(), pct, pct >= 100 ? "\n" : "");
+      std::fflush(stderr);
+    }
+    return true;
+  };
 }
 
 void write_text_output(const std::string& path, const std::string& text) {
@@ -48,6 +85,23 @@ std::string format_double(double v) {
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
+}
+
+std::unique_ptr<solids::Solid> load_solid_file(const std::string& path, bool allow_self_intersections, const std::string& grid) {
+  check_grid_option(path, grid);
+  io::SolidLoadOptions o;
+  o.allow_self_intersections = allow_self_intersections;
+  o.grid_name = grid;
+  std::vector<std::string> warnings;
+  o.warnings = &warnings;
+  auto solid = io::load_solid(path, o);
+  for (const std::string& w : warnings) std::cerr << "ffd: warning: " << w << "\n";
+  return solid;
+}
+
+void require_valid_for(const solids::Solid& solid, const kernel::DeformationStack& stack, const std::string& stack_path) {
+  const solids::SolidValidity validity = solids::certify_for(stack, &solid);
+  if (!validity.valid()) throw Failure(kExitInvalidResult, stack_path + ": " + validity.message(stack));
 }
 
 }  // namespace ffd::cli

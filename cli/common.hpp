@@ -1,4 +1,4 @@
-// Shared pieces of the `ffd` program (CLI.md): command registration, exit codes, output helpers.
+// Shared pieces of the `ffd` program (docs/cli.md): command registration, exit codes, output helpers.
 // Command files only parse arguments and call into the libraries.
 #pragma once
 
@@ -10,14 +10,20 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
+namespace ffd::kernel {
+class DeformationStack;
+}  // namespace ffd::kernel
 namespace ffd::solids {
+class Solid;
 class VdbSolid;
 struct TriangleMesh;
 }  // namespace ffd::solids
 
 namespace ffd::cli {
 
-/// Exit codes of CLI.md.
+/// Exit codes of docs/cli.md.
 enum ExitCode : int { kExitOk = 0, kExitInvalidInput = 1, kExitUsage = 2, kExitInvalidResult = 3 };
 
 /// Thrown by a command to end with a given exit code and a one-line message on stderr.
@@ -45,6 +51,22 @@ void write_text_output(const std::string& path, const std::string& text);
 /// True when stderr is a terminal (progress bars only then).
 bool stderr_is_terminal();
 
+/// The `lattice` parent subcommand, shared by several command files (`lattice init`, `lattice fit`): the existing
+/// one, or a new one when this is the first file to register a child.
+CLI::App* lattice_parent(CLI::App& app);
+
+/// Progress of a long library call on stderr, for anything that runs longer than about a second and only when
+/// stderr is a terminal (empty otherwise): "\rWHAT: NN%", one update per percent. The libraries call a progress
+/// hook from the calling thread only (ffd/kernel/progress.hpp); the lock keeps it safe for any other caller too.
+std::function<bool(double)> terminal_progress(const std::string& what);
+
+/// Any SOLID file (io::load_solid) for a command: --grid checked, warnings printed on stderr.
+std::unique_ptr<solids::Solid> load_solid_file(const std::string& path, bool allow_self_intersections, const std::string& grid);
+
+/// Exit 3 unless every stage is certified valid and the solid lies strictly inside every global stage's box
+/// (solids::certify_for), with its one message.
+void require_valid_for(const solids::Solid& solid, const kernel::DeformationStack& stack, const std::string& stack_path);
+
 /// Adds `--grid NAME` (which grid of a .vdb SOLID to read) to a command.
 void add_grid_option(CLI::App* cmd, std::string& grid);
 /// Usage error (exit 2) when --grid was given for a solid that is not a .vdb file.
@@ -52,7 +74,7 @@ void check_grid_option(const std::string& solid_path, const std::string& grid);
 
 /// The zero level of a level set as a closed, outward, 2-manifold mesh without self-intersections or
 /// degenerate triangles (OpenVDB's volumeToMesh at `adaptivity`, then the mesh repair of the readers), or exit
-/// 3 naming `what` and the problem. Defined with `convert` (cmd_volume.cpp).
+/// 3 naming `what` and the problem.
 solids::TriangleMesh solid_mesh_of_level_set(const solids::VdbSolid& ls, double adaptivity, const std::string& what);
 
 /// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).

@@ -1,8 +1,8 @@
-// `ffd`: the command-line program (CLI.md). Parses, dispatches to the registered commands and maps
+// `ffd`: the command-line program (docs/cli.md). Parses, dispatches to the registered commands and maps
 // errors to exit codes: 1 invalid input, 2 usage, 3 the result would be invalid.
 #include "common.hpp"
 
-#include "ffd/io/errors.hpp"
+#include "ffd/io/core/errors.hpp"
 #include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/kernel/types.hpp"
 

@@ -5,8 +5,8 @@
 // which moves the last digit on a second round trip.)
 #include "fuzz_support.hpp"
 
-#include "ffd/io/errors.hpp"
-#include "ffd/io/implicit_json.hpp"
+#include "ffd/io/core/errors.hpp"
+#include "ffd/io/implicit/file.hpp"
 #include "ffd/kernel/types.hpp"
 
 #include <cstdint>

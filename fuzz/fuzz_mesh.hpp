@@ -7,10 +7,11 @@
 
 #include "fuzz_support.hpp"
 
-#include "ffd/io/errors.hpp"
-#include "ffd/io/solid_file.hpp"
+#include "ffd/io/core/errors.hpp"
+#include "ffd/io/mesh/file.hpp"
+#include "ffd/io/solid/file.hpp"
 #include "ffd/kernel/stack.hpp"
-#include "ffd/solids/solid.hpp"
+#include "ffd/solids/core/solid.hpp"
 
 #include <cmath>
 #include <cstdint>

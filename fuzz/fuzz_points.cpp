@@ -2,8 +2,8 @@
 // refuse input only with ParseError, and every point it returns must be finite.
 #include "fuzz_support.hpp"
 
-#include "ffd/io/errors.hpp"
-#include "ffd/io/points_file.hpp"
+#include "ffd/io/core/errors.hpp"
+#include "ffd/io/text/points.hpp"
 
 #include <cstdint>
 #include <cstdlib>

@@ -3,8 +3,8 @@
 // map must be defined at the centre of every stage's box.
 #include "fuzz_support.hpp"
 
-#include "ffd/io/errors.hpp"
-#include "ffd/io/stack_json.hpp"
+#include "ffd/io/core/errors.hpp"
+#include "ffd/io/stack/file.hpp"
 
 #include <cstdint>
 #include <cstdlib>

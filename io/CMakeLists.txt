@@ -1,24 +1,16 @@
-# ffd_io: files. Stacks (JSON), points, meshes (CGAL IO), level sets (OpenVDB IO), implicit descriptions.
-add_library(ffd_io_core STATIC
-  src/errors.cpp
-  src/atomic_file.cpp
-)
-target_include_directories(ffd_io_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ffd_io_core PUBLIC ffd_solids_core)
-
-include(${CMAKE_CURRENT_SOURCE_DIR}/stack.cmake)     # ffd_io_stack (nlohmann_json), points files
-include(${CMAKE_CURRENT_SOURCE_DIR}/mesh.cmake)      # ffd_io_mesh (CGAL IO)
-include(${CMAKE_CURRENT_SOURCE_DIR}/volume.cmake)    # ffd_io_vdb, implicit JSON
-
-# load_solid: the dispatcher over every kind of solid file.
-add_library(ffd_io_solid STATIC src/solid_file.cpp)
-target_link_libraries(ffd_io_solid PUBLIC ffd_io_core ${FFD_IO_PARTS} ffd_solids)
-foreach(kind MESH VDB IMPLICIT)
-  string(TOLOWER ${kind} k)
-  if(TARGET ffd_io_${k})
-    target_compile_definitions(ffd_io_solid PRIVATE FFD_IO_HAS_${kind})
-  endif()
+# ffd_io: files, one library per kind. Every reader says what is wrong and where (file, line, element, field);
+# every writer is atomic (core/atomic_file.hpp). `ffd_io` is the umbrella.
+#   core/      ffd_io_core      typed file errors, atomic writes
+#   stack/     ffd_io_stack     stack files (docs/stack-format.md; nlohmann_json)
+#   text/      ffd_io_text      points files
+#   implicit/  ffd_io_implicit  implicit-solid descriptions (docs/implicit-format.md)
+#   levelset/  ffd_io_levelset  .vdb files (OpenVDB IO)
+#   mesh/      ffd_io_mesh      STL, OFF, OBJ, PLY, 3MF in (CGAL soups, then the repair), STL/OFF/OBJ/PLY out
+#   solid/     ffd_io_solid     load_solid: any solid file, by its extension
+foreach(part core stack text implicit levelset mesh solid)
+  add_subdirectory(${part})
 endforeach()
 
 add_library(ffd_io INTERFACE)
-target_link_libraries(ffd_io INTERFACE ffd_io_solid ffd_io_core ${FFD_IO_PARTS} ffd_solids)
+target_link_libraries(ffd_io INTERFACE ffd_io_core ffd_io_stack ffd_io_text ffd_io_implicit ffd_io_levelset
+                                       ffd_io_mesh ffd_io_solid)

@@ -1,14 +1,14 @@
-# ffd_kernel: pure math (Eigen + TBB). It links neither CGAL nor OpenVDB and gets none of their include
+# ffd_kernel: pure math (Eigen + TBB + Highway). It links neither CGAL nor OpenVDB and gets none of their include
 # paths, so a stray include fails to build. No -frounding-math here.
+#   include/ffd/kernel/   the stage interface, the stack, progress, the Bernstein basis and evaluation core
+#   src/                  their code; src/bernstein/eval.cpp is the one evaluation core (docs/simd.md)
+#   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice)
 add_library(ffd_kernel STATIC
   src/types.cpp
-  src/bernstein.cpp
-  src/lattice.cpp
-  src/lattice_batch.cpp
-  src/certificate.cpp
-  src/boundary_embedding.cpp
-  src/inverse.cpp
+  src/stage.cpp
   src/stack.cpp
+  src/quadrature.cpp
+  src/bernstein/basis.cpp
   src/bernstein/eval.cpp
 )
 target_include_directories(ffd_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -20,3 +20,6 @@ target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set(FFD_HWY_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)"
     CACHE INTERNAL "Highway target policy shared by the core and the benchmark reference")
 set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-O3" COMPILE_DEFINITIONS "${FFD_HWY_DEFINITIONS}")
+
+# Stage types: each folder adds its sources and public headers to ffd_kernel (a new type is one more line).
+add_subdirectory(stages/bernstein)

@@ -1,14 +1,14 @@
+# The tests mirror the source tree (tests/kernel, tests/solids/<kind>, tests/io/<kind>, tests/cli, tests/demo).
+# Each binary groups the folders that share its dependencies; every optimised path is checked against the naive
+# references in tests/support (built from the top-level CMakeLists.txt, shared with the benchmarks).
 # Catch2 v2: one main TU compiled once, linked into every test binary.
 add_library(ffd_catch_main OBJECT main.cpp)
 target_link_libraries(ffd_catch_main PUBLIC Catch2::Catch2)
 
-add_library(ffd_test_support STATIC support/reference_ffd.cpp support/random_lattice.cpp support/bent_lattices.cpp)
-target_include_directories(ffd_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ffd_test_support PUBLIC ffd_kernel)
-
-# Helper: ffd_add_test(name SOURCES... LIBS ...)
+# ffd_add_test(name SOURCES... LIBS ...)
 function(ffd_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  list(TRANSFORM T_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:ffd_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ffd_test_support ${T_LIBS})
   target_compile_definitions(${name} PRIVATE FFD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -16,7 +16,41 @@ function(ffd_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endfunction()
 
-include(${CMAKE_CURRENT_SOURCE_DIR}/kernel/tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/io/tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/solids/tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli/tests.cmake)
+# The kernel: pure math.
+ffd_add_test(ffd_test_kernel
+  SOURCES kernel/bernstein_test.cpp kernel/lattice_test.cpp kernel/certificate_test.cpp
+          kernel/certificate_family_test.cpp kernel/inverse_test.cpp kernel/stack_test.cpp
+          kernel/edge_cases_test.cpp kernel/simd_test.cpp kernel/stage_test.cpp
+  LIBS ffd_kernel)
+
+# The readers and writers that need no CGAL or OpenVDB (run under the sanitizers in CI).
+ffd_add_test(ffd_test_io
+  SOURCES io/stack/file_test.cpp io/text/points_test.cpp
+  LIBS ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
+
+# Mesh solids and mesh files; the mesh commands end to end.
+ffd_add_test(ffd_test_mesh
+  SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/classify_test.cpp
+          solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
+          solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/fuzz_regressions_test.cpp
+          cli/mesh_test.cpp
+  LIBS ffd_io ffd_solids nlohmann_json::nlohmann_json)
+
+# Implicit and level-set solids and files, progress, the demo.
+ffd_add_test(ffd_test_volume
+  SOURCES solids/implicit/solid_test.cpp io/implicit/file_test.cpp solids/levelset/level_set_test.cpp
+          io/levelset/file_test.cpp solids/levelset/progress_test.cpp demo/handset_test.cpp
+  LIBS ffd_io ffd_solids ffd_demo OpenVDB::openvdb nlohmann_json::nlohmann_json)
+
+# The program end to end: the kernel commands, and the malformed-input corpus (tests/data/bad; OpenVDB writes the
+# level-set cases of the wrong kind at test time).
+ffd_add_test(ffd_test_cli
+  SOURCES cli/kernel_test.cpp
+  LIBS ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
+ffd_add_test(ffd_test_bad_input
+  SOURCES cli/bad_input_test.cpp
+  LIBS OpenVDB::openvdb nlohmann_json::nlohmann_json)
+# The CLI cases run the built program.
+foreach(t ffd_test_mesh ffd_test_volume ffd_test_cli ffd_test_bad_input)
+  add_dependencies(${t} ffd)
+endforeach()

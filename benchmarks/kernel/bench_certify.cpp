@@ -11,7 +11,7 @@
 #include "support/bent_lattices.hpp"
 #include "support/random_lattice.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -17,7 +17,7 @@
 #include "tricubic_reference.hpp"
 
 #include "ffd/kernel/bernstein/simd.hpp"
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <benchmark/benchmark.h>
 #include <tbb/blocked_range.h>

@@ -5,7 +5,7 @@
 // spreads the points over the cores as the kernel does.
 #pragma once
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <benchmark/benchmark.h>
 

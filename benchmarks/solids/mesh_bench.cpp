@@ -14,12 +14,12 @@
 #include "support/random_lattice.hpp"
 #include "tricubic_reference.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
-#include "ffd/solids/mesh_mass.hpp"
-#include "ffd/solids/mesh_shapes.hpp"
-#include "ffd/solids/mesh_solid.hpp"
-#include "ffd/solids/mesh_warp.hpp"
+#include "ffd/solids/mesh/mass.hpp"
+#include "support/mesh_shapes.hpp"
+#include "ffd/solids/mesh/solid.hpp"
+#include "ffd/solids/mesh/warp.hpp"
 
 #include <benchmark/benchmark.h>
 #include <tbb/blocked_range.h>
@@ -147,26 +147,10 @@ void classify_naive_ray_parity(benchmark::State& state) {
   std::vector<double> pts(3 * n);
   for (double& v : pts) v = ffd::test::uniform(rng, -1.2, 1.2);
   std::vector<unsigned char> inside(n, 0);
-  const Vec3 d = Vec3(0.5773, 0.6171, 0.5345).normalized();
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const Vec3 p(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]);
-        int hits = 0;
-        for (const auto& t : mesh.triangles) {
-          const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-          const Vec3 e1 = b - a, e2 = c - a, pv = d.cross(e2);
-          const double det = e1.dot(pv);
-          if (std::abs(det) < 1e-300) continue;
-          const Vec3 tv = p - a;
-          const double u = tv.dot(pv) / det;
-          if (u < 0 || u > 1) continue;
-          const Vec3 qv = tv.cross(e1);
-          const double v = d.dot(qv) / det;
-          if (v < 0 || u + v > 1) continue;
-          hits += e2.dot(qv) / det > 0;
-        }
-        inside[i] = hits & 1;
+        inside[i] = ffd::solids::inside_by_ray_parity(mesh, Vec3(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]));
       }
     });
     benchmark::ClobberMemory();

@@ -15,10 +15,10 @@
 #include "support/random_lattice.hpp"
 #include "tricubic_reference.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
-#include "ffd/solids/implicit.hpp"
-#include "ffd/solids/vdb.hpp"
+#include "ffd/solids/implicit/solid.hpp"
+#include "ffd/solids/levelset/solid.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -5,7 +5,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
-#include "ffd/kernel/bernstein.hpp"
+#include "ffd/kernel/bernstein/basis.hpp"
 
 #include <catch2/catch.hpp>
 

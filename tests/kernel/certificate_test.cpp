@@ -1,4 +1,4 @@
-// Tests of the validity certificate (BernsteinStage::certify, DESIGN.md §2) against dense sampling of the
+// Tests of the validity certificate (BernsteinStage::certify, docs/design.md §2) against dense sampling of the
 // reference det J: it never says `valid` where a sample has det J <= 0, its proven lower bound is below
 // every sample, folds are reported where det J really is <= 0 (checked at the reported point), a lattice
 // constructed to fold is a fold at the constructed place, a bar bent to overlap itself is not valid, and
@@ -6,7 +6,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
 

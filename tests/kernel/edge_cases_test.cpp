@@ -4,7 +4,7 @@
 // lattice at model scales from 1e-6 to 1e6 (verdicts and det J bounds are scale-invariant; map and inverse keep
 // their relative accuracy). Oracles: the identity on a rest boundary, the closed-form det J of the constructed
 // fold, and the unit-scale lattice.
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "support/random_lattice.hpp"
 
 #include <catch2/catch.hpp>

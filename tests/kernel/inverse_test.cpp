@@ -1,4 +1,4 @@
-// Tests of the inverse map (BernsteinStage::inverse / all_preimages, DESIGN.md §3): round trips on 1e5+
+// Tests of the inverse map (BernsteinStage::inverse / all_preimages, docs/design.md §3): round trips on 1e5+
 // random points of valid lattices (single and batch) with the residual checked by the naive reference,
 // the identity outside local lattices, no preimage outside a global lattice's image (against the exact
 // inverse of an affine lattice), and every preimage of a folded or self-overlapping lattice (counted by
@@ -6,7 +6,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -30,7 +30,7 @@ using ffd::kernel::Verdict;
 using ffd::test::ReferenceLattice;
 using ffd::test::Rng;
 
-// The contract (DESIGN.md §3): |F(x) - y| <= 1e-12 * diameter.
+// The contract (docs/design.md §3): |F(x) - y| <= 1e-12 * diameter.
 constexpr double kResidualRel = 1e-12;
 // The reference's own rounding when it re-evaluates F at the returned point: ~1e-15 of the coordinate
 // scale, far below the contract's residual.

@@ -1,11 +1,11 @@
-// Tests of BernsteinLattice, LatticeBinding and BernsteinStage (kernel/lattice.hpp) against the naive
+// Tests of BernsteinLattice, LatticeBinding and BernsteinStage (kernel/stages/bernstein) against the naive
 // triple-sum reference (tests/support/reference_ffd): identity and linear precision, affine exactness,
 // forward map (single, batch double/float, binding), derivatives vs the reference and central
 // differences, det J as a Bernstein polynomial, rest layers / continuity, and argument checking.
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
 

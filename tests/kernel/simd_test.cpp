@@ -9,7 +9,7 @@
 
 #include "ffd/kernel/bernstein/eval.hpp"
 #include "ffd/kernel/bernstein/simd.hpp"
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -5,7 +5,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
 
 #include <catch2/catch.hpp>

@@ -6,7 +6,7 @@
 // itself. Shared by the tests and bench_kernel.
 #pragma once
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 namespace ffd::test {
 

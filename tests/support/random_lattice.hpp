@@ -5,7 +5,7 @@
 // std::mt19937_64, so every failure is reproducible from the seed a test prints.
 #pragma once
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <Eigen/Core>
 

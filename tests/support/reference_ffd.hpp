@@ -1,4 +1,4 @@
-// Naive reference free-form deformation, written from Sederberg & Parry 1986 (eqs. 1–2) and DESIGN.md §1
+// Naive reference free-form deformation, written from Sederberg & Parry 1986 (eqs. 1–2) and docs/design.md §1
 // independently of the kernel's implementation: the oracle every optimised kernel path is checked against.
 //
 // Everything is the literal formula: B_i^n(t) = C(n,i) t^i (1-t)^(n-i) with C and the powers by plain loops,
@@ -9,7 +9,7 @@
 // Only the lattice's *data* (origin, axes, degree, control points) is taken from the kernel.
 #pragma once
 
-#include "ffd/kernel/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the malformed-input corpus of tests/data/bad/ and its manifest.json.
 
-Each case is a small file that `ffd` must refuse cleanly: exit code 1 (3 where CLI.md says the request is
+Each case is a small file that `ffd` must refuse cleanly: exit code 1 (3 where docs/cli.md says the request is
 well-formed but the result would be invalid), one line on stderr naming the file, the problem and where it is,
 no output file, the input unchanged. manifest.json lists, per case, the command to run and what the message must
 contain; tests/cli/bad_input_test.cpp runs them all. Placeholders in commands: {file} (the case), {out} (an
@@ -379,7 +379,7 @@ def mesh_cases():
 
 
 # ---------------------------------------------------------------------------------------------------------
-# Stacks (lattice-format.md)
+# Stacks (docs/stack-format.md)
 
 def rest_points(origin, axes, degree):
     l, m, n = degree
@@ -496,7 +496,7 @@ def stack_cases():
          "warp {good_mesh} {out}.stl --stack {file}", ["the solid crosses the box of global stage 0"], code=3,
          category="stackresult")
     CASES.append({"file": "stack_global_too_small.json", "command": "check {file} --solid {good_mesh}", "exit": 3,
-                  "expect": ["not certified valid (solid_outside_lattice; stage 0", "a point of the solid's image at ("],
+                  "expect": ["the solid crosses the box of global stage 0", "a point of the solid's image at ("],
                   "category": "stackresult", "stdout_allowed": True})
 
 
@@ -550,7 +550,7 @@ def vdb_cases():
     case("vdb_vec3_grid.vdb", None, "mass {file}", ["no float level-set grid", "vec3s"], generated="vec3_grid")
     case("vdb_fog_named.vdb", None, "convert {file} {out}.stl --grid density", ["grid 'density' is a fog volume, not a level set"],
          generated="fog_volume")
-    # The structural check (io/src/vdb_header.cpp) sees that the grid's stream positions pass the end.
+    # The structural check (io/levelset/src/header.cpp) sees that the grid's stream positions pass the end.
     case("vdb_truncated.vdb", None, "mass {file}", ["corrupt VDB file: grid 0", "past the end", "truncated or damaged"],
          generated="truncated_level_set")
 

@@ -1,4 +1,4 @@
-// Deformation stack (hierarchical FFD, DESIGN.md §1): F = F_k ∘ … ∘ F_1. Each stage's frame lives in the
+// Deformation stack (hierarchical FFD, docs/design.md §1): F = F_k ∘ … ∘ F_1. Each stage's frame lives in the
 // space its input is in. Jacobians multiply by the chain rule; the inverse applies the stage inverses in
 // reverse order. Callers see stages only through the Stage interface.
 #pragma once

@@ -1,4 +1,4 @@
-// The stage interface of a deformation stack (DESIGN.md §1): every stage type — Bernstein lattice now,
+// The stage interface of a deformation stack (docs/design.md §1): every stage type — Bernstein lattice now,
 // twist/taper/bend, RBF, skinning later — offers the same four things: forward map, Jacobian, inverse and
 // a validity certificate. Warping, classification and mass properties talk to this interface only.
 //
@@ -18,7 +18,7 @@ namespace ffd::kernel {
 /// Verdict of a validity check. Ordered by severity for combining (worst wins, see `worse`).
 enum class Verdict { Valid, Undecided, NotInjective, Fold, SolidOutsideLattice };
 
-/// "valid", "fold", "not_injective", "undecided", "solid_outside_lattice" (CLI.md spelling).
+/// "valid", "fold", "not_injective", "undecided", "solid_outside_lattice" (docs/cli.md spelling).
 std::string_view to_string(Verdict v);
 /// The more severe of two verdicts.
 Verdict worse(Verdict a, Verdict b);
@@ -46,7 +46,7 @@ struct CertifyOptions {
   long max_patch_pairs = 1'000'000;
 };
 
-/// The report of a check (DESIGN.md §2): data, not prose.
+/// The report of a check (docs/design.md §2): data, not prose.
 struct ValidityReport {
   Verdict verdict = Verdict::Undecided;
   /// A proven lower bound of det J over the stage's region (world Jacobian); -inf when none was proven.
@@ -80,6 +80,9 @@ enum class InverseStatus {
   NoPreimage,  ///< no preimage: outside the deformed region of a global stage
   Failed       ///< neither Newton nor subdivision reached the tolerance
 };
+/// True for the statuses whose point is a preimage (Converged, Identity): the one test every caller uses.
+constexpr bool converged(InverseStatus s) { return s == InverseStatus::Converged || s == InverseStatus::Identity; }
+
 
 struct InverseOptions {
   /// Residual tolerance relative to the stage's diameter: |F(x) - y| <= tolerance_rel * diameter.
@@ -95,17 +98,21 @@ struct InverseResult {
   /// |F(point) - y|, world units (0 for Identity).
   double residual = std::numeric_limits<double>::infinity();
   int iterations = 0;
-  bool ok() const { return status == InverseStatus::Converged || status == InverseStatus::Identity; }
+  bool ok() const { return converged(status); }
 };
 
 /// Where a stage is polynomial: inside the parallelepiped `box` the map is a tensor polynomial of
-/// `degree` in the box's local coordinates; outside it is the identity. Exact quadrature (DESIGN.md §5)
+/// `degree` in the box's local coordinates; outside it is the identity. Exact quadrature (docs/design.md §5)
 /// splits triangles along the box's faces and picks rules of the matching degree from this.
 struct PolynomialPiece {
   Frame box;
   Degree degree{1, 1, 1};
 };
 
+/// A stage type implements the map, its Jacobian, the one-point inverse, every preimage, the certificate, its
+/// region, globality and a Lipschitz bound (kernel/stages/<type>/, docs/design.md §7); the batch paths, the float
+/// map and the diameter have generic defaults that a stage overrides where it has a faster way. Every method is
+/// const and may be called from TBB workers concurrently.
 class Stage {
  public:
   virtual ~Stage() = default;
@@ -117,9 +124,11 @@ class Stage {
 
   /// Forward map of one point.
   virtual Vec3 map(const Vec3& x) const = 0;
-  /// Forward map of n points, row-major n×3 (in and out may alias). Parallel and vectorised.
-  virtual void map(const double* xyz_in, double* xyz_out, std::size_t n) const = 0;
-  virtual void map(const float* xyz_in, float* xyz_out, std::size_t n) const = 0;
+  /// Forward map of n points, row-major n×3 (in and out may alias). The default runs the one-point map over TBB
+  /// chunks; a stage with a vectorised path overrides it.
+  virtual void map(const double* xyz_in, double* xyz_out, std::size_t n) const;
+  /// The same in float. The default goes through the double batch map in chunks.
+  virtual void map(const float* xyz_in, float* xyz_out, std::size_t n) const;
 
   /// Jacobian dF/dx at x (identity where the map is the identity).
   virtual Mat3 jacobian(const Vec3& x) const = 0;
@@ -129,15 +138,16 @@ class Stage {
     J = jacobian(x);
   }
 
-  /// Inverse of one point (DESIGN.md §3).
+  /// Inverse of one point (docs/design.md §3).
   virtual InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const = 0;
   /// Inverse of n points, row-major n×3; status[i] per point (may be null); points without preimage are NaN.
+  /// The default runs the one-point inverse over TBB chunks.
   virtual void inverse(const double* xyz_in, double* xyz_out, InverseStatus* status, std::size_t n,
-                       const InverseOptions& options = {}) const = 0;
+                       const InverseOptions& options = {}) const;
   /// Every preimage of y in the stage's region (subdivision search); more than one means not injective.
   virtual std::vector<Vec3> all_preimages(const Vec3& y, const InverseOptions& options = {}) const = 0;
 
-  /// Validity certificate (DESIGN.md §2).
+  /// Validity certificate (docs/design.md §2).
   virtual ValidityReport certify(const CertifyOptions& options = {}) const = 0;
 
   /// True when the stage moves the boundary of its region (a global lattice): the solid it acts on
@@ -145,8 +155,8 @@ class Stage {
   virtual bool is_global() const = 0;
   /// The region where the stage differs from the identity, in its input space.
   virtual Frame region() const = 0;
-  /// Diameter of the region, world units (scale for tolerances).
-  virtual double diameter() const = 0;
+  /// Diameter of the region, world units (scale for tolerances). The default: region().diameter().
+  virtual double diameter() const { return region().diameter(); }
   /// An upper bound L of |F(a) - F(b)| / |a - b|: for a global stage over its region, for a local one over all
   /// of space (the identity outside its region, so L >= 1). Bounds how far the image of a patch can stray from
   /// the images of sample points (check_solid_fits).

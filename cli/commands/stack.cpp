@@ -1,0 +1,209 @@
+// The stack commands of `ffd` (docs/cli.md): `lattice init`, `check`, `map`, `inverse`.
+//
+// They parse arguments, call the io and kernel libraries and print; nothing else. Exit codes: 0 success,
+// 1 invalid input (unreadable or malformed stack, points or solid file), 2 usage, 3 the result would be
+// invalid. `check` exits 3 for every verdict other than `valid`, `undecided` included: an undecided stack
+// could not be certified, and a script that gates on the exit code must not treat it as safe.
+#include "common.hpp"
+#include "report/certificate.hpp"
+#include "report/json.hpp"
+
+#include "ffd/io/text/points.hpp"
+#include "ffd/io/solid/file.hpp"
+#include "ffd/io/stack/file.hpp"
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stack.hpp"
+#include "ffd/solids/core/solid.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ffd::cli {
+namespace {
+
+using kernel::Vec3;
+
+/// Points from POINTS, or stdin when it is empty or "-". Malformed lines throw ParseError (exit 1).
+kernel::PointsN3<double> read_input_points(const std::string& path) {
+  if (path.empty() || path == "-") return io::read_points(std::cin, "<stdin>");
+  return io::read_points(path);
+}
+
+/// Writes the n×3 result to stdout with round-trip precision; rows with !ok[i] print "nan nan nan".
+/// Numbers are std::to_chars' shortest round-trip form (io::append_round_trip) rather than format_double's
+/// printf loop: the same guarantee (reads back bit for bit), about 8 times faster on a million points.
+void print_points(const double* xyz, std::size_t n, const std::vector<bool>* ok = nullptr) {
+  constexpr std::size_t kBlock = 4096;  // points per write
+  std::string buf;
+  for (std::size_t begin = 0; begin < n; begin += kBlock) {
+    buf.clear();
+    const std::size_t end = std::min(n, begin + kBlock);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (ok != nullptr && !(*ok)[i]) {
+        buf += "nan nan nan\n";
+        continue;
+      }
+      io::append_round_trip(buf, xyz[3 * i]);
+      buf += ' ';
+      io::append_round_trip(buf, xyz[3 * i + 1]);
+      buf += ' ';
+      io::append_round_trip(buf, xyz[3 * i + 2]);
+      buf += '\n';
+    }
+    std::cout.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  }
+  std::cout.flush();
+  if (!std::cout) throw Failure(kExitInvalidInput, "cannot write to stdout");
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// lattice init
+
+struct LatticeInitArgs {
+  std::vector<double> box;
+  std::vector<int> degree;
+  std::string output;
+};
+
+void run_lattice_init(const LatticeInitArgs& a) {
+  const Vec3 lo(a.box[0], a.box[1], a.box[2]);
+  const Vec3 hi(a.box[3], a.box[4], a.box[5]);
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(lo[c]) || !std::isfinite(hi[c])) throw Failure(kExitUsage, "--box: the corners must be finite numbers");
+    if (!(hi[c] > lo[c])) {
+      static const char* const kAxis[] = {"X", "Y", "Z"};
+      throw Failure(kExitUsage, std::string("--box: ") + kAxis[c] + "1 (" + format_double(hi[c]) + ") must be greater than " +
+                                    kAxis[c] + "0 (" + format_double(lo[c]) + ")");
+    }
+  }
+  kernel::DeformationStack stack;
+  stack.push_back(std::make_unique<kernel::BernsteinStage>(
+      kernel::BernsteinLattice(kernel::Frame::axis_aligned(lo, hi), {a.degree[0], a.degree[1], a.degree[2]})));
+  if (a.output.empty() || a.output == "-") {
+    write_text_output("", io::stack_to_json(stack));
+  } else {
+    io::write_stack(stack, a.output);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// check
+
+struct CheckArgs {
+  std::string stack;
+  std::string solid;
+  std::string grid;
+  bool json = false;
+};
+
+void run_check(const CheckArgs& a) {
+  const kernel::DeformationStack stack = io::read_stack(a.stack);
+  // The solid is loaded before the (possibly long) certificate so a bad SOLID fails fast with exit 1.
+  std::unique_ptr<solids::Solid> solid;
+  if (!a.grid.empty() && a.solid.empty()) throw Failure(kExitUsage, "--grid needs --solid");
+  if (!a.solid.empty()) {
+    check_grid_option(a.solid, a.grid);
+    io::SolidLoadOptions o;
+    o.grid_name = a.grid;
+    solid = io::load_solid(a.solid, o);
+  }
+
+  const solids::SolidValidity validity = solids::certify_for(stack, solid.get());
+  if (a.json) {
+    std::cout << certificate_json(stack, validity, a.stack, a.solid).dump(2) << "\n";
+  } else {
+    std::cout << certificate_text(stack, validity, a.stack, a.solid);
+  }
+  std::cout.flush();
+  // The report is the output; the exit code tells scripts that the deformation cannot be used as is, and one
+  // line on stderr says where.
+  if (!validity.valid()) throw Failure(kExitInvalidResult, a.stack + ": " + validity.message(stack));
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// map, inverse
+
+struct PointsArgs {
+  std::string stack;
+  std::string points;
+};
+
+void run_map(const PointsArgs& a) {
+  const kernel::DeformationStack stack = io::read_stack(a.stack);
+  kernel::PointsN3<double> pts = read_input_points(a.points);
+  const std::size_t n = static_cast<std::size_t>(pts.rows());
+  stack.map(pts.data(), pts.data(), n);
+  print_points(pts.data(), n);
+}
+
+void run_inverse(const PointsArgs& a) {
+  const kernel::DeformationStack stack = io::read_stack(a.stack);
+  const kernel::PointsN3<double> pts = read_input_points(a.points);
+  const std::size_t n = static_cast<std::size_t>(pts.rows());
+  kernel::PointsN3<double> out(pts.rows(), 3);
+  std::vector<kernel::InverseStatus> status(n);
+  stack.inverse(pts.data(), out.data(), status.data(), n);
+  std::vector<bool> ok(n);
+  std::size_t no_preimage = 0, failed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ok[i] = kernel::converged(status[i]);
+    no_preimage += status[i] == kernel::InverseStatus::NoPreimage;
+    failed += status[i] == kernel::InverseStatus::Failed;
+  }
+  print_points(out.data(), n, &ok);
+  if (no_preimage > 0) std::cerr << "ffd: " << no_preimage << " of " << n << " points have no preimage (printed as nan nan nan)\n";
+  if (failed > 0) {
+    std::cerr << "ffd: the inverse did not converge for " << failed << " of " << n << " points (printed as nan nan nan)\n";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+void add_commands(CLI::App& app) {
+  {
+    auto args = std::make_shared<LatticeInitArgs>();
+    CLI::App* cmd = lattice_parent(app)->add_subcommand("init", "An undeformed one-stage stack on an axis-aligned box");
+    cmd->add_option("--box", args->box, "Box corners X0 Y0 Z0 X1 Y1 Z1 (model units)")->expected(6)->required();
+    cmd->add_option("--degree", args->degree, "Lattice degrees L M N (each 1.." + std::to_string(kernel::kMaxDegree) + ")")
+        ->expected(3)
+        ->required()
+        ->check(CLI::Range(1, kernel::kMaxDegree));
+    cmd->add_option("-o,--output", args->output, "Stack file to write (stdout when absent)");
+    cmd->callback([args] { run_lattice_init(*args); });
+  }
+  {
+    auto args = std::make_shared<CheckArgs>();
+    CLI::App* cmd = app.add_subcommand("check", "Validity certificate of a stack (exit 0 valid, 3 otherwise)");
+    cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
+    cmd->add_option("--solid", args->solid, "Also check that this solid lies strictly inside each global stage's box");
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
+    add_grid_option(cmd, args->grid);
+    cmd->callback([args] { run_check(*args); });
+  }
+  {
+    auto args = std::make_shared<PointsArgs>();
+    CLI::App* cmd = app.add_subcommand("map", "Forward map: points (x y z per line) from POINTS or stdin to stdout");
+    cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
+    cmd->add_option("POINTS", args->points, "Points file (stdin when absent or -)");
+    cmd->callback([args] { run_map(*args); });
+  }
+  {
+    auto args = std::make_shared<PointsArgs>();
+    CLI::App* cmd = app.add_subcommand("inverse", "Inverse map; a point without preimage prints nan nan nan");
+    cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
+    cmd->add_option("POINTS", args->points, "Points file (stdin when absent or -)");
+    cmd->callback([args] { run_inverse(*args); });
+  }
+}
+
+const Registrar kRegistrar(10, add_commands);
+
+}  // namespace
+}  // namespace ffd::cli

@@ -1,0 +1,24 @@
+# ffd_io_mesh: mesh files. read.cpp is the CGAL translation unit (CGAL polygon-soup readers); the writers and our own
+# grammar checks (syntax.cpp) need no CGAL.
+add_library(ffd_io_mesh STATIC
+  src/read.cpp
+  src/syntax.cpp
+  src/write.cpp
+  src/read_3mf.cpp
+)
+target_include_directories(ffd_io_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffd_io_mesh PUBLIC ffd_io_core ffd_solids_mesh PRIVATE CGAL::CGAL)
+# 3MF through CGAL's reader needs lib3mf 1.8 (Debian: lib3mf-dev; no CMake config, and its pkg-config file
+# names libzip as a public dependency it does not need). Without it the build still works and refuses .3mf
+# files with a message saying so.
+find_path(FFD_LIB3MF_INCLUDE_DIR Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf)
+find_library(FFD_LIB3MF_LIBRARY NAMES 3MF lib3MF)
+if(FFD_LIB3MF_INCLUDE_DIR AND FFD_LIB3MF_LIBRARY)
+  target_compile_definitions(ffd_io_mesh PRIVATE FFD_HAVE_3MF)
+  target_include_directories(ffd_io_mesh SYSTEM PRIVATE ${FFD_LIB3MF_INCLUDE_DIR})
+  target_link_libraries(ffd_io_mesh PRIVATE ${FFD_LIB3MF_LIBRARY})
+  message(STATUS "ffd: 3MF reading with ${FFD_LIB3MF_LIBRARY}")
+else()
+  message(STATUS "ffd: lib3mf not found, .3mf files will be refused")
+endif()
+

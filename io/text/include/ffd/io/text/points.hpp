@@ -1,0 +1,31 @@
+// Points files (docs/cli.md): one point per line, `x y z` separated by spaces, tabs or commas; `#` starts a
+// comment that runs to the end of the line; blank lines are skipped. Coordinates are in model units.
+// The writer prints shortest round-trip decimals, so reading back a written file gives the same doubles.
+#pragma once
+
+#include "ffd/kernel/types.hpp"
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+
+namespace ffd::io {
+
+/// Reads a points file into an n×3 row-major batch. Throws IoError when it cannot be read, ParseError
+/// "PATH:LINE: ..." for a line that is not three finite numbers (or has an empty field between commas).
+kernel::PointsN3<double> read_points(const std::string& path);
+
+/// Same from a stream (e.g. std::cin); `source_name` stands for the file in messages ("<stdin>").
+kernel::PointsN3<double> read_points(std::istream& in, const std::string& source_name);
+
+/// Writes n points (row-major xyz, 3n values) as "x y z" lines with round-trip precision. NaN prints as
+/// "nan". Sets the stream's failbit on a write error (the caller checks the stream).
+void write_points(std::ostream& out, const double* xyz, std::size_t n);
+
+/// Writes a points file atomically; throws IoError naming the path on failure (the target is then untouched).
+void write_points(const std::string& path, const double* xyz, std::size_t n);
+
+/// Appends the shortest decimal form of v that reads back as exactly v ("0.1", "1e+16", "-0", "nan").
+void append_round_trip(std::string& out, double v);
+
+}  // namespace ffd::io

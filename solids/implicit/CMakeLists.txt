@@ -1,0 +1,7 @@
+# ffd_solids_implicit: analytic CSG solids (a flat post-order program) and their adaptive mass; kernel only.
+add_library(ffd_solids_implicit STATIC
+  src/solid.cpp
+  src/mass.cpp
+)
+target_include_directories(ffd_solids_implicit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffd_solids_implicit PUBLIC ffd_solids_core)

@@ -1,0 +1,27 @@
+# ffd_solids_mesh: closed triangle-mesh solids. CGAL (and its -frounding-math) is confined to src/cgal/ (repair
+# and checks, soup triangulation, AABB queries); the quadrature, mass properties and warp refinement are an
+# object library without CGAL's flags.
+add_library(ffd_solids_mesh_math OBJECT
+  src/quadrature.cpp
+  src/topology.cpp
+  src/mass.cpp
+  src/solid.cpp
+  src/grid.cpp
+  src/warp.cpp
+)
+target_include_directories(ffd_solids_mesh_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ffd_solids_mesh_math PUBLIC ffd_solids_core TBB::tbb)
+# The integrand loops are written as fixed-width lane loops for the vectoriser.
+set_source_files_properties(src/mass.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+include(CGAL_TBB_support)
+add_library(ffd_solids_mesh STATIC
+  src/cgal/repair.cpp
+  src/cgal/triangulate.cpp
+  src/cgal/query.cpp
+  $<TARGET_OBJECTS:ffd_solids_mesh_math>
+)
+target_include_directories(ffd_solids_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ffd_solids_mesh PUBLIC ffd_solids_core TBB::tbb PRIVATE CGAL::CGAL CGAL::TBB_support)

@@ -1,0 +1,342 @@
+// Mass properties of deformed mesh solids against oracles: closed forms for undeformed and affinely deformed
+// boxes, a dense tensor Gauss quadrature over the box solid with the naive reference FFD (independent of the
+// mesh path: ∫_B det J, ∫_B F det J, ∫_B F Fᵀ det J), tessellation independence (12 triangles vs 100k), the
+// degree-adaptive rule vs the full-degree rule, and the adaptive path for stacks of several stages.
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stack.hpp"
+#include "ffd/solids/mesh/mass.hpp"
+#include "ffd/solids/mesh/quadrature.hpp"
+#include "support/mesh_shapes.hpp"
+#include "support/random_lattice.hpp"
+#include "support/reference_ffd.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <functional>
+
+using ffd::kernel::BernsteinLattice;
+using ffd::kernel::BernsteinStage;
+using ffd::kernel::DeformationStack;
+using ffd::kernel::Frame;
+using ffd::kernel::Mat3;
+using ffd::kernel::Vec3;
+using ffd::solids::MassOptions;
+using ffd::solids::MassProperties;
+using ffd::solids::mesh_mass_properties;
+using ffd::solids::Moments;
+using ffd::solids::TriangleMesh;
+
+namespace {
+
+// Closed forms and the exact path agree to rounding: volume, centroid and inertia relative to their scale.
+constexpr double kClosedForm = 1e-12;
+// Exact path vs an independent dense Gauss quadrature of the reference FFD (both exact for the polynomial
+// integrands; what remains is the rounding of two different summations of ~1e4 terms).
+constexpr double kIndependentQuadrature = 1e-10;
+// The same solid tessellated with 12 or 100k triangles: both exact, summation rounding over 1e5 terms.
+constexpr double kTessellationIndependence = 1e-12;
+// Degree-adaptive rules are provably accurate to rounding: agreement with the full-degree rule.
+constexpr double kAdaptiveDegree = 1e-13;
+
+DeformationStack one_stage(const BernsteinLattice& l) {
+  DeformationStack s;
+  s.push_back(std::make_unique<BernsteinStage>(l));
+  return s;
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+double rel(const Vec3& a, const Vec3& b, double scale) { return (a - b).norm() / scale; }
+double rel(const Mat3& a, const Mat3& b) { return (a - b).norm() / std::max(b.norm(), 1e-300); }
+
+// Inertia about the centroid from central second moment C: rho (tr C I - C).
+Mat3 inertia_from_central(const Mat3& C, double rho) { return rho * (C.trace() * Mat3::Identity() - C); }
+
+// Dense tensor Gauss–Legendre quadrature over the box [lo, hi] of g(x) = (det J, F det J, F Fᵀ det J) for a
+// map given by a callback returning F(x) and J(x). Returns raw moments of the image.
+Moments box_moments(const Vec3& lo, const Vec3& hi, int n, const std::function<void(const Vec3&, Vec3&, Mat3&)>& fj) {
+  const auto rule = ffd::solids::gauss_jacobi_01(n, 0.0, 0.0);
+  Moments m;
+  const Vec3 ext = hi - lo;
+  const double jac = ext.prod();
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const Vec3 x = lo + Vec3(rule.nodes[i], rule.nodes[j], rule.nodes[k]).cwiseProduct(ext);
+        const double w = rule.weights[i] * rule.weights[j] * rule.weights[k] * jac;
+        Vec3 y;
+        Mat3 J;
+        fj(x, y, J);
+        const double d = J.determinant() * w;
+        m.m0 += d;
+        m.m1 += d * y;
+        m.m2 += d * y * y.transpose();
+      }
+  return m;
+}
+
+// The naive reference FFD as a map callback (identity outside the closed box).
+std::function<void(const Vec3&, Vec3&, Mat3&)> reference_map(const BernsteinLattice& lat) {
+  auto ref = std::make_shared<ffd::test::ReferenceLattice>(lat);
+  return [ref](const Vec3& x, Vec3& y, Mat3& J) {
+    const Vec3 stu = ref->local(x);
+    if (!ffd::test::ReferenceLattice::inside(stu)) {
+      y = x;
+      J = Mat3::Identity();
+      return;
+    }
+    y = ref->map_local(stu);
+    J = ref->local_derivatives(stu) * ref->inverse_axes;
+  };
+}
+
+void check_against(const MassProperties& p, const Moments& ref, double tol) {
+  const MassProperties r = ffd::solids::mass_properties_from_moments(ref, p.density);
+  const double size = std::cbrt(std::abs(r.volume));
+  INFO("volume " << p.volume << " vs " << r.volume);
+  CHECK(rel(p.volume, r.volume) <= tol);
+  CHECK(rel(p.centroid, r.centroid, size) <= tol);
+  INFO("inertia\n" << p.inertia << "\nvs\n" << r.inertia);
+  CHECK(rel(p.inertia, r.inertia) <= tol);
+}
+
+// A frame around the origin with edge `edge`, rotated by R: the box is centred at `center`.
+Frame centred_frame(const Vec3& center, double edge, const Mat3& R) {
+  const Mat3 axes = R * (edge * Mat3::Identity());
+  return Frame(center - 0.5 * axes * Vec3::Ones(), axes);
+}
+
+}  // namespace
+
+TEST_CASE("mesh_mass: undeformed boxes and a box with a cavity give the closed forms", "[solids][mesh_mass]") {
+  const Vec3 lo(-1.0, 0.5, 2.0), hi(2.0, 1.5, 4.5);
+  const Vec3 e = hi - lo;
+  const double rho = 2.7;
+  for (int n : {1, 5}) {
+    const TriangleMesh box = ffd::solids::box_mesh(lo, hi, n);
+    const auto rep = mesh_mass_properties(box, DeformationStack{}, MassOptions{rho});
+    const MassProperties& p = rep.properties;
+    const double V = e.prod();
+    CHECK(rel(p.volume, V) <= kClosedForm);
+    CHECK(rel(p.mass, rho * V) <= kClosedForm);
+    CHECK(rel(p.centroid, 0.5 * (lo + hi), e.norm()) <= kClosedForm);
+    const Mat3 I = (rho * V / 12.0) * Vec3(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(),
+                                           e.x() * e.x() + e.y() * e.y()).asDiagonal().toDenseMatrix();
+    CHECK(rel(p.inertia, I) <= kClosedForm);
+    CHECK(p.method == "divergence_theorem_exact_gauss");
+    CHECK(p.error_estimate >= 0.0);
+    CHECK(p.error_estimate < 1e-13);
+    CHECK(rep.exact);
+  }
+  // Outer box minus a cavity (inner shell wound inward): moments subtract.
+  const TriangleMesh hollow = ffd::solids::merge_meshes(ffd::solids::box_mesh({0, 0, 0}, {4, 4, 4}),
+                                                        ffd::solids::box_mesh({1, 1, 1}, {2, 3, 2}), true);
+  const auto p = mesh_mass_properties(hollow, DeformationStack{}, MassOptions{}).properties;
+  CHECK(rel(p.volume, 64.0 - 2.0) <= kClosedForm);
+  const Vec3 c = (64.0 * Vec3(2, 2, 2) - 2.0 * Vec3(1.5, 2, 1.5)) / 62.0;
+  CHECK(rel(p.centroid, c, 4.0) <= kClosedForm);
+}
+
+TEST_CASE("mesh_mass: an affine stack scales the volume by det A and maps centroid and inertia exactly",
+          "[solids][mesh_mass]") {
+  ffd::test::Rng rng(20240611);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Mat3 R = ffd::test::random_rotation(rng);
+    Mat3 A = ffd::test::random_rotation(rng) * Vec3(ffd::test::uniform(rng, 0.5, 2.0), ffd::test::uniform(rng, 0.5, 2.0),
+                                                   ffd::test::uniform(rng, 0.5, 2.0)).asDiagonal();
+    A(0, 1) += ffd::test::uniform(rng, -0.3, 0.3);
+    if (A.determinant() < 0) A.col(0) *= -1.0;
+    const Vec3 b(ffd::test::uniform(rng, -3, 3), ffd::test::uniform(rng, -3, 3), ffd::test::uniform(rng, -3, 3));
+    const ffd::kernel::Degree deg = trial % 2 ? ffd::kernel::Degree{1, 1, 1} : ffd::kernel::Degree{3, 2, 3};
+    const Frame frame = centred_frame(Vec3(0.2, -0.1, 0.3), 7.0, R);
+    const auto stack = one_stage(ffd::test::affine_lattice(frame, deg, A, b));
+    const TriangleMesh solid = ffd::solids::box_mesh({-1.0, -1.2, -0.8}, {1.5, 1.0, 1.3}, 1 + trial % 3);
+    const auto src = mesh_mass_properties(solid, DeformationStack{}, MassOptions{}).properties;
+    const auto def = mesh_mass_properties(solid, stack, MassOptions{}).properties;
+    INFO("trial " << trial);
+    const double detA = A.determinant();
+    CHECK(rel(def.volume, detA * src.volume) <= kClosedForm);
+    CHECK(rel(def.centroid, A * src.centroid + b, std::cbrt(def.volume)) <= kClosedForm);
+    // Central second moment C = tr(I)/2 Id - I for density 1; it maps as det(A) A C Aᵀ.
+    const Mat3 C = 0.5 * src.inertia.trace() * Mat3::Identity() - src.inertia;
+    const Mat3 Cd = detA * A * C * A.transpose();
+    CHECK(rel(def.inertia, inertia_from_central(Cd, 1.0)) <= kClosedForm);
+    CHECK(def.error_estimate < 1e-12);
+  }
+}
+
+TEST_CASE("mesh_mass: random tricubic lattices agree with a dense Gauss quadrature of the reference FFD",
+          "[solids][mesh_mass]") {
+  ffd::test::Rng rng(7771);
+  SECTION("box solid inside a rotated local lattice") {
+    for (int trial = 0; trial < 4; ++trial) {
+      const Frame frame = centred_frame(Vec3(0.1, 0.2, -0.3), 5.0, ffd::test::random_rotation(rng));
+      const auto lat = ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.35, ffd::test::uniform_layers(1));
+      const Vec3 lo(-1.1, -0.9, -1.0), hi(1.2, 1.0, 0.9);
+      const TriangleMesh solid = ffd::solids::box_mesh(lo, hi, 1);
+      const auto p = mesh_mass_properties(solid, one_stage(lat), MassOptions{}).properties;
+      // In x the integrands are polynomials of total degree <= 42: 22 Gauss points per axis are exact.
+      const Moments ref = box_moments(lo, hi, 24, reference_map(lat));
+      INFO("trial " << trial);
+      check_against(p, ref, kIndependentQuadrature);
+      CHECK(p.method == "divergence_theorem_exact_gauss");
+    }
+  }
+  SECTION("box solid crossing the faces of an axis-aligned local lattice (split along the box faces)") {
+    for (int trial = 0; trial < 4; ++trial) {
+      const Frame frame = Frame::axis_aligned(Vec3(-0.6, -0.5, -0.7), Vec3(0.8, 0.9, 0.6));
+      const auto lat = ffd::test::displaced_lattice(rng, frame, {3, 2, 3}, 0.3, ffd::test::uniform_layers(1));
+      const Vec3 lo(-1.0, -0.2, -1.1), hi(0.3, 1.4, 0.2);
+      const TriangleMesh solid = ffd::solids::box_mesh(lo, hi, 2);
+      const auto p = mesh_mass_properties(solid, one_stage(lat), MassOptions{}).properties;
+      // Reference: the solid box cut by the lattice box planes into sub-boxes, each polynomial (or identity).
+      std::vector<double> cuts[3];
+      for (int d = 0; d < 3; ++d) {
+        cuts[d] = {lo[d], hi[d]};
+        for (double c : {frame.origin()[d], frame.origin()[d] + frame.axes()(d, d)})
+          if (c > lo[d] && c < hi[d]) cuts[d].push_back(c);
+        std::sort(cuts[d].begin(), cuts[d].end());
+      }
+      Moments ref;
+      for (std::size_t i = 0; i + 1 < cuts[0].size(); ++i)
+        for (std::size_t j = 0; j + 1 < cuts[1].size(); ++j)
+          for (std::size_t k = 0; k + 1 < cuts[2].size(); ++k)
+            ref += box_moments(Vec3(cuts[0][i], cuts[1][j], cuts[2][k]), Vec3(cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]),
+                               24, reference_map(lat));
+      INFO("trial " << trial);
+      check_against(p, ref, kIndependentQuadrature);
+    }
+  }
+}
+
+TEST_CASE("mesh_mass: a 12-triangle cube and a 100k-triangle cube give the same deformed mass properties",
+          "[solids][mesh_mass]") {
+  ffd::test::Rng rng(99);
+  const Frame frame = centred_frame(Vec3(0.0, 0.0, 0.0), 4.0, ffd::test::random_rotation(rng));
+  const auto stack = one_stage(ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.4, ffd::test::uniform_layers(1)));
+  for (const Vec3 lo : {Vec3(-1, -1, -1), Vec3(-0.5, -0.3, 0.4)}) {
+    // The second cube sticks out of the lattice's (rotated) box: split along its faces.
+    const Vec3 hi = lo + Vec3(2.0, 1.7, 1.9);
+    const auto coarse = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 1), stack, MassOptions{});
+    const auto fine = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 91), stack, MassOptions{});
+    REQUIRE(fine.triangles == 12u * 91u * 91u);
+    const auto& a = coarse.properties;
+    const auto& b = fine.properties;
+    INFO("coarse " << a.volume << " fine " << b.volume);
+    CHECK(rel(a.volume, b.volume) <= kTessellationIndependence);
+    CHECK(rel(a.centroid, b.centroid, std::cbrt(b.volume)) <= kTessellationIndependence);
+    CHECK(rel(a.inertia, b.inertia) <= kTessellationIndependence);
+    CHECK(coarse.max_rule_degree > fine.max_rule_degree);  // big triangles need the full degree, small ones less
+  }
+}
+
+TEST_CASE("mesh_mass: degree-adaptive rules agree with the full-degree rule at fewer points", "[solids][mesh_mass]") {
+  ffd::test::Rng rng(4242);
+  const Frame frame = centred_frame(Vec3(0.1, 0.0, 0.0), 3.0, ffd::test::random_rotation(rng));
+  const auto stack = one_stage(ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.4, ffd::test::uniform_layers(1)));
+  const TriangleMesh sphere = ffd::solids::sphere_mesh(Vec3(0.2, -0.1, 0.1), 1.2, 4);
+  ffd::solids::MeshMassTuning full;
+  full.adapt_degree = false;
+  const auto a = mesh_mass_properties(sphere, stack, MassOptions{});
+  const auto b = mesh_mass_properties(sphere, stack, MassOptions{}, full);
+  CHECK(rel(a.properties.volume, b.properties.volume) <= kAdaptiveDegree);
+  CHECK(rel(a.properties.centroid, b.properties.centroid, 1.0) <= kAdaptiveDegree);
+  CHECK(rel(a.properties.inertia, b.properties.inertia) <= kAdaptiveDegree);
+  INFO("points adaptive " << a.quadrature_points << " full " << b.quadrature_points);
+  CHECK(a.quadrature_points * 4 < b.quadrature_points);
+}
+
+TEST_CASE("mesh_mass: stacks of several stages use adaptive subdivision with an honest estimate",
+          "[solids][mesh_mass]") {
+  ffd::test::Rng rng(31337);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Frame f1 = centred_frame(Vec3(0, 0, 0), 6.0, ffd::test::random_rotation(rng));
+    const Frame f2 = centred_frame(Vec3(0.1, 0.1, 0), 8.0, ffd::test::random_rotation(rng));
+    const auto l1 = ffd::test::random_global_lattice(rng, f1, {1, 1, 1}, 0.15);
+    const auto l2 = ffd::test::random_global_lattice(rng, f2, {1, 1, 1}, 0.15);
+    DeformationStack stack;
+    stack.push_back(std::make_unique<BernsteinStage>(l1));
+    stack.push_back(std::make_unique<BernsteinStage>(l2));
+    const Vec3 lo(-1.0, -1.1, -0.9), hi(1.1, 0.9, 1.0);
+    const auto rep = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 1), stack, MassOptions{});
+    // Reference: composition by the chain rule of the reference FFD; total degree <= 42 in x.
+    auto m1 = reference_map(l1), m2 = reference_map(l2);
+    const Moments ref = box_moments(lo, hi, 24, [&](const Vec3& x, Vec3& y, Mat3& J) {
+      Vec3 y1;
+      Mat3 J1, J2;
+      m1(x, y1, J1);
+      m2(y1, y, J2);
+      J = J2 * J1;
+    });
+    const auto& p = rep.properties;
+    INFO("trial " << trial << " estimate " << p.error_estimate);
+    CHECK(p.method == "divergence_theorem_adaptive");
+    CHECK_FALSE(rep.exact);
+    CHECK(p.error_estimate <= MassOptions{}.relative_tolerance);
+    check_against(p, ref, kIndependentQuadrature);
+  }
+}
+
+TEST_CASE("mesh_mass: a later local stage whose box cuts the solid (a kink) gets an honest estimate",
+          "[solids][mesh_mass]") {
+  // Stage 0 acts on x < 0, stage 1 on x > 0.2: the box faces of stage 1 lie where stage 0 is the identity, so
+  // the reference can split the solid box along planes and stay exact on every piece.
+  ffd::test::Rng rng(1234);
+  const Frame f0 = Frame::axis_aligned(Vec3(-1.6, -1.3, -1.2), Vec3(0.0, 1.3, 1.2));
+  const Frame f1 = Frame::axis_aligned(Vec3(0.2, -0.6, -0.5), Vec3(1.6, 0.7, 0.6));
+  const auto l0 = ffd::test::displaced_lattice(rng, f0, {3, 3, 3}, 0.3, ffd::test::uniform_layers(1));
+  const auto l1 = ffd::test::displaced_lattice(rng, f1, {2, 2, 2}, 0.3, ffd::test::uniform_layers(1));
+  DeformationStack stack;
+  stack.push_back(std::make_unique<BernsteinStage>(l0));
+  stack.push_back(std::make_unique<BernsteinStage>(l1));
+  const Vec3 lo(-1.0, -1.0, -0.9), hi(1.2, 0.9, 1.0);
+  const auto rep = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 2), stack, MassOptions{});
+  auto m0 = reference_map(l0), m1 = reference_map(l1);
+  std::vector<double> cuts[3];
+  for (int d = 0; d < 3; ++d) {
+    cuts[d] = {lo[d], hi[d]};
+    for (const Frame* f : {&f0, &f1})
+      for (double c : {f->origin()[d], f->origin()[d] + f->axes()(d, d)})
+        if (c > lo[d] && c < hi[d]) cuts[d].push_back(c);
+    std::sort(cuts[d].begin(), cuts[d].end());
+  }
+  Moments ref;
+  for (std::size_t i = 0; i + 1 < cuts[0].size(); ++i)
+    for (std::size_t j = 0; j + 1 < cuts[1].size(); ++j)
+      for (std::size_t k = 0; k + 1 < cuts[2].size(); ++k)
+        ref += box_moments(Vec3(cuts[0][i], cuts[1][j], cuts[2][k]), Vec3(cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]), 24,
+                           [&](const Vec3& x, Vec3& y, Mat3& J) {
+                             Vec3 y0;
+                             Mat3 J0, J1;
+                             m0(x, y0, J0);
+                             m1(y0, y, J1);
+                             J = J1 * J0;
+                           });
+  const double err = rel(rep.properties.volume, ref.m0);
+  INFO("relative volume error " << err << ", estimate " << rep.properties.error_estimate);
+  CHECK(rep.properties.method == "divergence_theorem_adaptive");
+  // Honest: the estimate is not smaller than the error it describes (with room for rounding).
+  CHECK(err <= rep.properties.error_estimate + 1e-13);
+  // A C0 kink across big triangles converges slowly (subdivision to the depth limit): a loose bound on the
+  // estimate itself, so a broken refinement (estimate of the unrefined rule, ~1e-4 here) still fails.
+  constexpr double kKinkAccuracy = 1e-5;
+  CHECK(rep.properties.error_estimate < kKinkAccuracy);
+}
+
+TEST_CASE("mesh_mass: density scales mass and inertia; bad options throw", "[solids][mesh_mass]") {
+  const TriangleMesh box = ffd::solids::box_mesh({0, 0, 0}, {1, 2, 3});
+  const auto a = mesh_mass_properties(box, DeformationStack{}, MassOptions{1.0}).properties;
+  const auto b = mesh_mass_properties(box, DeformationStack{}, MassOptions{7.5}).properties;
+  CHECK(rel(b.mass, 7.5 * a.mass) <= kClosedForm);
+  CHECK(rel(b.inertia, 7.5 * a.inertia) <= kClosedForm);
+  CHECK(rel(b.volume, a.volume) <= kClosedForm);
+  CHECK_THROWS_AS(mesh_mass_properties(box, DeformationStack{}, MassOptions{0.0}), ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(mesh_mass_properties(TriangleMesh{}, DeformationStack{}, MassOptions{}), ffd::kernel::InvalidArgument);
+  MassOptions cancel;
+  cancel.progress = [](double) { return false; };
+  CHECK_THROWS_AS(mesh_mass_properties(ffd::solids::sphere_mesh({0, 0, 0}, 1, 5), DeformationStack{}, cancel),
+                  ffd::solids::Cancelled);
+}
