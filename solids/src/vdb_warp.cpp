@@ -10,9 +10,10 @@
 //    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
 //    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
 //    target grid, and the signs of everything off the band are flood-filled.
-// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w - 1 first-order Eikonal iterations, then
-//    trimming to the band; the default: it keeps the zero crossing where the resampling put it; where the map
-//    compressed the band, it is then grown back to the full width by first-order Eikonal layers) or
+// 3. Renormalisation: LevelSetTracker's scheme (w - 1 first-order Eikonal iterations, then trimming to the band,
+//    run on leaf buffers by normalize_level_set; the default: it keeps the zero crossing where the resampling put
+//    it; where the map compressed the band, it is then grown back to the full width by first-order Eikonal
+//    layers) or
 //    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
 //    surface is inscribed, which costs volume, and it is several times slower).
 #include "ffd/solids/vdb_grid.hpp"
@@ -141,6 +142,114 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
     }
   }
   return added;
+}
+
+/// OpenVDB's LevelSetTracker::normalize() with FIRST_BIAS and TVD_RK1 (openvdb/tools/LevelSetTracker.h,
+/// Normalizer::eval: a Jacobi sweep phi <- phi - dt S(phi) (|grad phi| - 1), Godunov's upwind |grad phi|^2 from
+/// first-order one-sided differences, dt = 0.3 h), followed by its prune() (voxels that reached +-background
+/// switched off, then pruneLevelSet). The float arithmetic is the tracker's, operation for operation; what
+/// differs is the access: the tracker reads each voxel's 7-point stencil through a tree accessor, here each leaf
+/// is copied once with a one-voxel halo from its six face neighbours (leaf buffers or tile values), and the
+/// stencils are read from that copy. The trimming is folded into the last sweep.
+void normalize_level_set(FloatGrid& grid, int sweeps) {
+  using Leaf = FloatTree::LeafNodeType;
+  constexpr int kDim = static_cast<int>(Leaf::DIM);
+  static_assert(kDim == 8, "the padded copy assumes 8^3 leaves");
+  constexpr int kP = kDim + 2;  // padded edge
+  FloatTree& tree = grid.tree();
+  const float dx = static_cast<float>(grid.voxelSize()[0]);
+  const float dt = dx * 0.3f, inv_dx = 1.0f / dx;
+  const float gamma = tree.background();
+  const float eps = openvdb::math::Tolerance<float>::value();
+  if (sweeps > 0) {
+    openvdb::tree::LeafManager<FloatTree> lm(tree, 1);  // buffer 1: the sweep's output (inactive values kept)
+    for (int s = 0; s < sweeps; ++s) {
+      const bool last = s + 1 == sweeps;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 8), [&](const auto& r) {
+        openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+        alignas(64) float pad[kP][kP][kP];
+        for (std::size_t l = r.begin(); l != r.end(); ++l) {
+          Leaf& leaf = lm.leaf(l);
+          const float* in = leaf.buffer().data();
+          float* out = lm.getBuffer(l, 1).data();
+          for (int x = 0; x < kDim; ++x)
+            for (int y = 0; y < kDim; ++y)
+              for (int z = 0; z < kDim; ++z) pad[x + 1][y + 1][z + 1] = in[(x * kDim + y) * kDim + z];
+          // Halo: the face layer of each neighbouring leaf, or the value of the tile there.
+          const Coord o = leaf.origin();
+          for (int a = 0; a < 3; ++a)
+            for (int side = 0; side < 2; ++side) {
+              Coord c = o;
+              c[a] += side == 0 ? -1 : kDim;
+              const Leaf* nb = acc.probeConstLeaf(c);
+              const float tile = nb ? 0.0f : acc.getValue(c);
+              const float* nd = nb ? nb->buffer().data() : nullptr;
+              const int src = side == 0 ? kDim - 1 : 0;  // the neighbour's layer adjacent to this leaf
+              const int dst = side == 0 ? 0 : kDim + 1;
+              for (int i = 0; i < kDim; ++i)
+                for (int j = 0; j < kDim; ++j) {
+                  int ijk[3];
+                  ijk[a] = src;
+                  ijk[(a + 1) % 3] = i;
+                  ijk[(a + 2) % 3] = j;
+                  const float v = nd ? nd[(ijk[0] * kDim + ijk[1]) * kDim + ijk[2]] : tile;
+                  int p[3];
+                  p[a] = dst;
+                  p[(a + 1) % 3] = i + 1;
+                  p[(a + 2) % 3] = j + 1;
+                  pad[p[0]][p[1]][p[2]] = v;
+                }
+            }
+          const auto& mask = leaf.getValueMask();
+          for (int x = 1; x <= kDim; ++x)
+            for (int y = 1; y <= kDim; ++y) {
+              const int row = ((x - 1) * kDim + (y - 1)) * kDim;
+              const unsigned bits =
+                  static_cast<unsigned>((mask.template getWord<openvdb::Index64>(row >> 6) >> (row & 63)) & 0xffu);
+              if (bits == 0) continue;
+              float v[kDim];
+              for (int z = 1; z <= kDim; ++z) {
+                const float p0 = pad[x][y][z];
+                const float xm = p0 - pad[x - 1][y][z], xp = pad[x + 1][y][z] - p0;
+                const float ym = p0 - pad[x][y - 1][z], yp = pad[x][y + 1][z] - p0;
+                const float zm = p0 - pad[x][y][z - 1], zp = pad[x][y][z + 1] - p0;
+                // openvdb::math::GodunovsNormSqrd(p0 > 0, down, up), written with selects so it vectorises.
+                const bool outside = p0 > 0;
+                const auto upwind = [outside](float m, float p) {
+                  const float a = outside ? std::max(m, 0.0f) : std::min(m, 0.0f);
+                  const float b = outside ? std::min(p, 0.0f) : std::max(p, 0.0f);
+                  return std::max(a * a, b * b);
+                };
+                float g2 = upwind(xm, xp);
+                g2 += upwind(ym, yp);
+                g2 += upwind(zm, zp);
+                const float sgn = p0 / (std::sqrt(p0 * p0 + g2) + eps);
+                v[z - 1] = p0 - dt * sgn * (std::sqrt(g2) * inv_dx - 1.0f);
+              }
+              for (int z = 0; z < kDim; ++z) {
+                if (!(bits & (1u << z))) continue;
+                const openvdb::Index pos = static_cast<openvdb::Index>(row + z);
+                if (last && std::abs(v[z]) >= gamma) {
+                  out[pos] = v[z] < 0 ? -gamma : gamma;
+                  leaf.setValueOff(pos);
+                } else {
+                  out[pos] = v[z];
+                }
+              }
+            }
+        }
+      });
+      lm.swapLeafBuffer(1);
+    }
+  } else {
+    // No sweep: only the tracker's trimming.
+    openvdb::tree::LeafManager<FloatTree> lm(tree);
+    lm.foreach([gamma](Leaf& leaf, std::size_t) {
+      for (auto it = leaf.beginValueOn(); it; ++it)
+        if (std::abs(*it) >= gamma) leaf.setValueOff(it.pos(), *it < 0 ? -gamma : gamma);
+    });
+  }
+  openvdb::tools::pruneLevelSet(tree);
 }
 
 }  // namespace
@@ -367,17 +476,13 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     const float wf = static_cast<float>(w);
     out = openvdb::tools::levelSetRebuild(*target, 0.0f, wf, wf, &target->transform());
   } else {
-    openvdb::tools::LevelSetTracker<FloatGrid> tracker(*target);
-    tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
-    tracker.setTemporalScheme(openvdb::math::TVD_RK1);
-    // w - 1 iterations by default: every voxel starts from a first-order distance (one-sided at the band's
-    // edge), and on the narrow-band test (h = 1/30) a third iteration moved the zero set slightly more (mean
-    // error 4.1e-4 against 3.8e-4) while making |grad| a little more uniform (mean |1 - |grad|| 0.0074 against
-    // 0.0090); it costs a fifth of the warp.
-    tracker.setNormCount(options.normalize_iterations >= 0 ? options.normalize_iterations
-                                                         : std::max(1, static_cast<int>(std::ceil(w)) - 1));
-    tracker.normalize();
-    tracker.prune();
+    // LevelSetTracker's first-order normalisation (normalize_level_set). w - 1 iterations by default: every
+    // voxel starts from a first-order distance (one-sided at the band's edge), and on the narrow-band test
+    // (h = 1/30) a third iteration moved the zero set slightly more (mean error 4.1e-4 against 3.8e-4) while
+    // making |grad| a little more uniform (mean |1 - |grad|| 0.0074 against 0.0090).
+    normalize_level_set(*target, options.normalize_iterations >= 0
+                                     ? options.normalize_iterations
+                                     : std::max(1, static_cast<int>(std::ceil(w)) - 1));
     if (stretch.lo < 1.0) result.band_restored_voxels = restore_band_width(*target, band_edges);
     out = target;
   }

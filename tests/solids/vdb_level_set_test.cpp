@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <openvdb/tools/LevelSetTracker.h>
+
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -376,4 +378,79 @@ TEST_CASE("vdb: conversions refuse a voxel so small the band would not fit the r
   CHECK_THROWS_AS(mesh_to_level_set(sphere_mesh(Vec3::Zero(), 1.0, 2), o), ffd::kernel::InvalidArgument);
   o.voxel_size = -1;
   CHECK_THROWS_AS(implicit_to_level_set(ImplicitFunction(ImplicitShape::sphere(1.0)), o), ffd::kernel::InvalidArgument);
+}
+
+TEST_CASE("vdb: the warp's renormalisation is OpenVDB's LevelSetTracker normalisation", "[solids][vdb]") {
+  // The warp renormalises with its own sweeps over leaf buffers; they must give what LevelSetTracker (first-order
+  // bias, TVD-RK1, w - 1 iterations, then trimming and pruning) gives on the same first-order distances. Those
+  // are the warp's output without iterations. A stretching affine map (no band restoration) and a tricubic one.
+  const double h = kRadius / 30;
+  const auto ls = sphere_level_set(h);
+  Mat3 A = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix() * Vec3(1.3, 1.15, 1.05).asDiagonal();
+  DeformationStack stacks[2];
+  stacks[0] = affine_stack(A, Vec3(0.1, -0.2, 0.05));
+  stacks[1] = random_tricubic_stack(7);
+  for (int s = 0; s < 2; ++s) {
+    INFO("stack " << (s == 0 ? "affine" : "tricubic"));
+    VdbWarpOptions first_order;
+    first_order.normalize_iterations = 0;
+    const VdbWarpResult w0 = warp_level_set(*ls, stacks[s], first_order);
+    const VdbWarpResult w = warp_level_set(*ls, stacks[s]);
+    if (s == 0) REQUIRE(w.min_stretch >= 1.0);  // nothing grown back: the two runs differ only in the sweeps
+
+    openvdb::FloatGrid::Ptr ref = vdb_grid(*w0.solid).deepCopy();
+    {
+      openvdb::tools::LevelSetTracker<openvdb::FloatGrid> tracker(*ref);
+      tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
+      tracker.setTemporalScheme(openvdb::math::TVD_RK1);
+      tracker.setNormCount(static_cast<int>(std::ceil(ls->half_width_voxels())) - 1);
+      tracker.normalize();
+      tracker.prune();
+    }
+    const openvdb::FloatGrid& g = vdb_grid(*w.solid);
+    auto gacc = g.getConstAccessor();
+    auto racc = ref->getConstAccessor();
+    // The reference starts from the trimmed first-order grid, the warp iterates before trimming: voxels the
+    // first-order step clamped to the background (the band's outer layer) are iterated in the warp only, which
+    // reaches one voxel further in per iteration. Within 1.5 voxels of the zero set the two must be the same.
+    std::size_t near = 0, mismatched = 0, grad_n = 0;
+    double near_max = 0.0, grad_w = 0.0, grad_r = 0.0;
+    auto grad_error = [&](auto& acc, const openvdb::Coord& c) {
+      const double gx = acc.getValue(c.offsetBy(1, 0, 0)) - acc.getValue(c.offsetBy(-1, 0, 0));
+      const double gy = acc.getValue(c.offsetBy(0, 1, 0)) - acc.getValue(c.offsetBy(0, -1, 0));
+      const double gz = acc.getValue(c.offsetBy(0, 0, 1)) - acc.getValue(c.offsetBy(0, 0, -1));
+      return std::abs(std::sqrt(gx * gx + gy * gy + gz * gz) / (2 * h) - 1.0);
+    };
+    for (auto it = ref->cbeginValueOn(); it; ++it) {
+      const openvdb::Coord c = it.getCoord();
+      if (std::abs(*it) < 1.5 * h) {
+        mismatched += !gacc.isValueOn(c);
+        near_max = std::max(near_max, double(std::abs(gacc.getValue(c) - *it)));
+        ++near;
+      }
+      if (std::abs(*it) < g.background() - 1.5 * h) {
+        grad_w += grad_error(gacc, c);
+        grad_r += grad_error(racc, c);
+        ++grad_n;
+      }
+    }
+    for (auto it = g.cbeginValueOn(); it; ++it) mismatched += std::abs(*it) < 1.5 * h && !racc.isValueOn(it.getCoord());
+    INFO("active " << w.target_active_voxels << " / reference " << ref->activeVoxelCount() << ", mismatched "
+                   << mismatched << ", max |difference| near the zero set " << near_max / h << " voxels, mean |1 - |grad|| "
+                   << grad_w / grad_n << " / reference " << grad_r / grad_n);
+    REQUIRE(near > 1000);
+    constexpr double kSameArithmetic = 1e-6;  // voxels: the same float operations in the same order
+    CHECK(near_max <= kSameArithmetic * h);
+    CHECK(mismatched == 0);
+    constexpr double kGradSlack = 2e-3;  // the outer layer's extra iterations change |grad| a little
+    CHECK(grad_w / grad_n <= grad_r / grad_n + kGradSlack);
+    // Volumes agree to far below the quadrature's own estimate.
+    const MassProperties mw = w.solid->mass_properties(DeformationStack(), MassOptions());
+    const MassProperties mr = make_vdb_solid(ref)->mass_properties(DeformationStack(), MassOptions());
+    CHECK(std::abs(mw.volume - mr.volume) <= 1e-5 * mr.volume);
+    if (s == 0) {
+      const double exact = 4.0 / 3.0 * kPi * std::pow(kRadius, 3) * A.determinant();
+      CHECK(std::abs(mw.volume - exact) <= mw.error_estimate * exact);
+    }
+  }
 }
