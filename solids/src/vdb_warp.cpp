@@ -144,18 +144,49 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
   return added;
 }
 
+using Leaf = FloatTree::LeafNodeType;
+constexpr int kDim = static_cast<int>(Leaf::DIM);
+static_assert(kDim == 8, "the padded leaf copies assume 8^3 leaves");
+constexpr int kPad = kDim + 2;
+using PaddedLeaf = float[kPad][kPad][kPad];
+
+/// Copies a leaf's values to pad[1..8]^3 and the adjacent face layers of its six neighbours (their buffers, or
+/// the value of the tile there) to the halo, so a 7-point stencil anywhere in the leaf reads plain memory
+/// instead of the tree. The halo's edges and corners are not set.
+template <class Accessor>
+void load_padded(const Leaf& leaf, Accessor& acc, PaddedLeaf& pad) {
+  const float* in = leaf.buffer().data();
+  for (int x = 0; x < kDim; ++x)
+    for (int y = 0; y < kDim; ++y) std::copy_n(in + (x * kDim + y) * kDim, kDim, &pad[x + 1][y + 1][1]);
+  const Coord o = leaf.origin();
+  for (int side = 0; side < 2; ++side) {
+    const int src = side == 0 ? kDim - 1 : 0;  // the neighbour's layer next to this leaf
+    const int dst = side == 0 ? 0 : kDim + 1;
+    const int step = side == 0 ? -1 : kDim;
+    const auto face = [&](const Coord& c, auto&& store) {
+      if (const Leaf* nb = acc.probeConstLeaf(c)) {
+        const float* nd = nb->buffer().data();
+        for (int i = 0; i < kDim; ++i)
+          for (int j = 0; j < kDim; ++j) store(i, j, [&](int a, int b, int cc) { return nd[(a * kDim + b) * kDim + cc]; });
+      } else {
+        const float tile = acc.getValue(c);
+        for (int i = 0; i < kDim; ++i)
+          for (int j = 0; j < kDim; ++j) store(i, j, [tile](int, int, int) { return tile; });
+      }
+    };
+    face(o.offsetBy(step, 0, 0), [&](int i, int j, auto&& at) { pad[dst][i + 1][j + 1] = at(src, i, j); });
+    face(o.offsetBy(0, step, 0), [&](int i, int j, auto&& at) { pad[i + 1][dst][j + 1] = at(i, src, j); });
+    face(o.offsetBy(0, 0, step), [&](int i, int j, auto&& at) { pad[i + 1][j + 1][dst] = at(i, j, src); });
+  }
+}
+
 /// OpenVDB's LevelSetTracker::normalize() with FIRST_BIAS and TVD_RK1 (openvdb/tools/LevelSetTracker.h,
 /// Normalizer::eval: a Jacobi sweep phi <- phi - dt S(phi) (|grad phi| - 1), Godunov's upwind |grad phi|^2 from
 /// first-order one-sided differences, dt = 0.3 h), followed by its prune() (voxels that reached +-background
 /// switched off, then pruneLevelSet). The float arithmetic is the tracker's, operation for operation; what
 /// differs is the access: the tracker reads each voxel's 7-point stencil through a tree accessor, here each leaf
-/// is copied once with a one-voxel halo from its six face neighbours (leaf buffers or tile values), and the
-/// stencils are read from that copy. The trimming is folded into the last sweep.
+/// is copied once with a one-voxel halo (load_padded) and the stencils are read from that copy. The trimming is folded into the last sweep.
 void normalize_level_set(FloatGrid& grid, int sweeps) {
-  using Leaf = FloatTree::LeafNodeType;
-  constexpr int kDim = static_cast<int>(Leaf::DIM);
-  static_assert(kDim == 8, "the padded copy assumes 8^3 leaves");
-  constexpr int kP = kDim + 2;  // padded edge
   FloatTree& tree = grid.tree();
   const float dx = static_cast<float>(grid.voxelSize()[0]);
   const float dt = dx * 0.3f, inv_dx = 1.0f / dx;
@@ -167,76 +198,38 @@ void normalize_level_set(FloatGrid& grid, int sweeps) {
       const bool last = s + 1 == sweeps;
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 8), [&](const auto& r) {
         openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-        alignas(64) float pad[kP][kP][kP];
+        alignas(64) PaddedLeaf pad;
         for (std::size_t l = r.begin(); l != r.end(); ++l) {
           Leaf& leaf = lm.leaf(l);
-          const float* in = leaf.buffer().data();
           float* out = lm.getBuffer(l, 1).data();
-          for (int x = 0; x < kDim; ++x)
-            for (int y = 0; y < kDim; ++y)
-              for (int z = 0; z < kDim; ++z) pad[x + 1][y + 1][z + 1] = in[(x * kDim + y) * kDim + z];
-          // Halo: the face layer of each neighbouring leaf, or the value of the tile there.
-          const Coord o = leaf.origin();
-          for (int a = 0; a < 3; ++a)
-            for (int side = 0; side < 2; ++side) {
-              Coord c = o;
-              c[a] += side == 0 ? -1 : kDim;
-              const Leaf* nb = acc.probeConstLeaf(c);
-              const float tile = nb ? 0.0f : acc.getValue(c);
-              const float* nd = nb ? nb->buffer().data() : nullptr;
-              const int src = side == 0 ? kDim - 1 : 0;  // the neighbour's layer adjacent to this leaf
-              const int dst = side == 0 ? 0 : kDim + 1;
-              for (int i = 0; i < kDim; ++i)
-                for (int j = 0; j < kDim; ++j) {
-                  int ijk[3];
-                  ijk[a] = src;
-                  ijk[(a + 1) % 3] = i;
-                  ijk[(a + 2) % 3] = j;
-                  const float v = nd ? nd[(ijk[0] * kDim + ijk[1]) * kDim + ijk[2]] : tile;
-                  int p[3];
-                  p[a] = dst;
-                  p[(a + 1) % 3] = i + 1;
-                  p[(a + 2) % 3] = j + 1;
-                  pad[p[0]][p[1]][p[2]] = v;
-                }
+          load_padded(leaf, acc, pad);
+          for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
+            const openvdb::Index pos = it.pos();
+            const int x = int(pos >> (2 * Leaf::LOG2DIM)) + 1, y = int((pos >> Leaf::LOG2DIM) & (kDim - 1)) + 1,
+                      z = int(pos & (kDim - 1)) + 1;
+            const float p0 = pad[x][y][z];
+            const float xm = p0 - pad[x - 1][y][z], xp = pad[x + 1][y][z] - p0;
+            const float ym = p0 - pad[x][y - 1][z], yp = pad[x][y + 1][z] - p0;
+            const float zm = p0 - pad[x][y][z - 1], zp = pad[x][y][z + 1] - p0;
+            // openvdb::math::GodunovsNormSqrd(p0 > 0, down, up)
+            const bool outside = p0 > 0;
+            const auto upwind = [outside](float m, float p) {
+              const float a = outside ? std::max(m, 0.0f) : std::min(m, 0.0f);
+              const float b = outside ? std::min(p, 0.0f) : std::max(p, 0.0f);
+              return std::max(a * a, b * b);
+            };
+            float g2 = upwind(xm, xp);
+            g2 += upwind(ym, yp);
+            g2 += upwind(zm, zp);
+            const float sgn = p0 / (std::sqrt(p0 * p0 + g2) + eps);
+            const float v = p0 - dt * sgn * (std::sqrt(g2) * inv_dx - 1.0f);
+            if (last && std::abs(v) >= gamma) {
+              out[pos] = v < 0 ? -gamma : gamma;
+              leaf.setValueOff(pos);  // as the tracker does: the iterator looks for the next bit on after pos
+            } else {
+              out[pos] = v;
             }
-          const auto& mask = leaf.getValueMask();
-          for (int x = 1; x <= kDim; ++x)
-            for (int y = 1; y <= kDim; ++y) {
-              const int row = ((x - 1) * kDim + (y - 1)) * kDim;
-              const unsigned bits =
-                  static_cast<unsigned>((mask.template getWord<openvdb::Index64>(row >> 6) >> (row & 63)) & 0xffu);
-              if (bits == 0) continue;
-              float v[kDim];
-              for (int z = 1; z <= kDim; ++z) {
-                const float p0 = pad[x][y][z];
-                const float xm = p0 - pad[x - 1][y][z], xp = pad[x + 1][y][z] - p0;
-                const float ym = p0 - pad[x][y - 1][z], yp = pad[x][y + 1][z] - p0;
-                const float zm = p0 - pad[x][y][z - 1], zp = pad[x][y][z + 1] - p0;
-                // openvdb::math::GodunovsNormSqrd(p0 > 0, down, up), written with selects so it vectorises.
-                const bool outside = p0 > 0;
-                const auto upwind = [outside](float m, float p) {
-                  const float a = outside ? std::max(m, 0.0f) : std::min(m, 0.0f);
-                  const float b = outside ? std::min(p, 0.0f) : std::max(p, 0.0f);
-                  return std::max(a * a, b * b);
-                };
-                float g2 = upwind(xm, xp);
-                g2 += upwind(ym, yp);
-                g2 += upwind(zm, zp);
-                const float sgn = p0 / (std::sqrt(p0 * p0 + g2) + eps);
-                v[z - 1] = p0 - dt * sgn * (std::sqrt(g2) * inv_dx - 1.0f);
-              }
-              for (int z = 0; z < kDim; ++z) {
-                if (!(bits & (1u << z))) continue;
-                const openvdb::Index pos = static_cast<openvdb::Index>(row + z);
-                if (last && std::abs(v[z]) >= gamma) {
-                  out[pos] = v[z] < 0 ? -gamma : gamma;
-                  leaf.setValueOff(pos);
-                } else {
-                  out[pos] = v[z];
-                }
-              }
-            }
+          }
         }
       });
       lm.swapLeafBuffer(1);
@@ -406,40 +399,30 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     // which is where the map compressed it: left unscaled, those values would be distances stretched by
     // 1 / sigma); a voxel with neither neighbour along some axis in the band keeps its value. Results go to an
     // auxiliary buffer (initialised as a copy by the LeafManager) so every difference reads the unscaled values.
-    // Neighbours inside the leaf are read from its buffer directly, the others through an accessor.
+    // Neighbours are read from a padded copy of each leaf (load_padded).
     openvdb::tree::LeafManager<FloatTree> lm(target->tree(), 1);
     const FloatTree& tt = target->tree();
     const Mat3 At = map.A.transpose();  // index-space differences -> world gradient
-    using Leaf = FloatTree::LeafNodeType;
-    constexpr int kDim = static_cast<int>(Leaf::DIM);
-    constexpr int kStride[3] = {kDim * kDim, kDim, 1};  // LeafNode offset = (x * DIM + y) * DIM + z
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tt);
       std::vector<Coord>& edge = band_edges.local();
+      alignas(64) PaddedLeaf pad;
       for (std::size_t l = r.begin(); l != r.end(); ++l) {
         const Leaf& leaf = lm.leaf(l);
-        const float* data = leaf.buffer().data();
+        load_padded(leaf, acc, pad);
         float* out = lm.getBuffer(l, 1).data();
         for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
           const openvdb::Index pos = it.pos();
-          const int ijk[3] = {int(pos >> (2 * Leaf::LOG2DIM)), int((pos >> Leaf::LOG2DIM) & (kDim - 1)),
-                              int(pos & (kDim - 1))};
-          const float v = data[pos];
+          const int x = int(pos >> (2 * Leaf::LOG2DIM)) + 1, y = int((pos >> Leaf::LOG2DIM) & (kDim - 1)) + 1,
+                    z = int(pos & (kDim - 1)) + 1;
+          const float v = pad[x][y][z];
+          const float nb[3][2] = {{pad[x - 1][y][z], pad[x + 1][y][z]},
+                                  {pad[x][y - 1][z], pad[x][y + 1][z]},
+                                  {pad[x][y][z - 1], pad[x][y][z + 1]}};
           Vec3 diff;
           bool known = true, edge_noted = false;
           for (int a = 0; a < 3 && known; ++a) {
-            float n[2];
-            for (int side = 0; side < 2; ++side) {
-              const int step = side == 0 ? -1 : 1;
-              const int q = ijk[a] + step;
-              if (q >= 0 && q < kDim) {
-                n[side] = data[pos + step * kStride[a]];
-              } else {
-                Coord c = leaf.offsetToGlobalCoord(pos);
-                c[a] += step;
-                n[side] = acc.getValue(c);
-              }
-            }
+            const float* n = nb[a];
             const bool lo = std::abs(n[0]) < background, hi = std::abs(n[1]) < background;
             if (!(lo && hi) && !edge_noted) {
               edge.push_back(leaf.offsetToGlobalCoord(pos));
