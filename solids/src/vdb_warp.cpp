@@ -103,20 +103,25 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
   std::size_t added = 0;
   const int max_layers = static_cast<int>(std::ceil(bg / h)) + 1;
   for (int layer = 0; layer < max_layers && !frontier.empty(); ++layer) {
+    // The inactive face neighbours of the frontier, each once per thread (a thread-local mask; a voxel two
+    // threads both found is skipped when the layer is inserted).
     std::vector<Coord> candidates;
     {
-      tbb::combinable<std::vector<Coord>> found;
+      tbb::combinable<std::pair<MaskTree, std::vector<Coord>>> found;
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frontier.size(), 512), [&](const auto& r) {
         openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-        std::vector<Coord>& out = found.local();
+        auto& [seen, out] = found.local();
+        openvdb::tree::ValueAccessor<MaskTree> sacc(seen);
         for (std::size_t i = r.begin(); i != r.end(); ++i)
-          for (const Coord& f : kFace)
-            if (!acc.isValueOn(frontier[i] + f)) out.push_back(frontier[i] + f);
+          for (const Coord& f : kFace) {
+            const Coord c = frontier[i] + f;
+            if (acc.isValueOn(c) || sacc.isValueOn(c)) continue;
+            sacc.setValueOn(c);
+            out.push_back(c);
+          }
       });
-      found.combine_each([&](const std::vector<Coord>& v) { candidates.insert(candidates.end(), v.begin(), v.end()); });
+      found.combine_each([&](const auto& part) { candidates.insert(candidates.end(), part.second.begin(), part.second.end()); });
     }
-    tbb::parallel_sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     std::vector<float> values(candidates.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 256), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
@@ -135,7 +140,7 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
     frontier.clear();
     openvdb::tree::ValueAccessor<FloatTree> acc(tree);
     for (std::size_t i = 0; i < candidates.size(); ++i) {
-      if (std::isnan(values[i])) continue;
+      if (std::isnan(values[i]) || acc.isValueOn(candidates[i])) continue;
       acc.setValueOn(candidates[i], values[i]);
       ++added;
       if (std::abs(values[i]) < frontier_limit) frontier.push_back(candidates[i]);
