@@ -13,15 +13,13 @@
 // 3. Renormalisation: LevelSetTracker's scheme (w - 1 first-order Eikonal iterations, then trimming to the band,
 //    run on leaf buffers by normalize_level_set; the default: it keeps the zero crossing where the resampling put
 //    it; where the map compressed the band, it is then grown back to the full width by first-order Eikonal
-//    layers) or
-//    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
-//    surface is inscribed, which costs volume, and it is several times slower).
+//    layers) or levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the
+//    polygonised surface is inscribed, which costs volume, and it is several times slower).
 #include "ffd/solids/vdb_grid.hpp"
 
 #include "vdb_sampling.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
-#include <openvdb/tools/LevelSetTracker.h>
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -30,7 +28,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -40,6 +37,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 namespace ffd::solids {
 namespace {
