@@ -10,17 +10,16 @@
 //    the source's trilinear interpolant; voxels whose |psi| reaches the band are switched off. Then the
 //    first-order distance psi / |grad psi|, with grad psi (= J^-T grad phi) by central differences of psi on the
 //    target grid, and the signs of everything off the band are flood-filled.
-// 3. Renormalisation with OpenVDB's own tools: LevelSetTracker (w - 1 first-order Eikonal iterations, then
-//    trimming to the band; the default: it keeps the zero crossing where the resampling put it; where the map
-//    compressed the band, it is then grown back to the full width by first-order Eikonal layers) or
-//    levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the polygonised
-//    surface is inscribed, which costs volume, and it is several times slower).
+// 3. Renormalisation: LevelSetTracker's scheme (w - 1 first-order Eikonal iterations, then trimming to the band,
+//    run on leaf buffers by normalize_level_set; the default: it keeps the zero crossing where the resampling put
+//    it; where the map compressed the band, it is then grown back to the full width by first-order Eikonal
+//    layers) or levelSetRebuild (zero crossing -> mesh -> exact narrow band; a cleaner distance field, but the
+//    polygonised surface is inscribed, which costs volume, and it is several times slower).
 #include "ffd/solids/levelset/grid.hpp"
 
 #include "sampling.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
-#include <openvdb/tools/LevelSetTracker.h>
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -29,7 +28,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -39,6 +37,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 namespace ffd::solids {
 namespace {
@@ -102,20 +101,25 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
   std::size_t added = 0;
   const int max_layers = static_cast<int>(std::ceil(bg / h)) + 1;
   for (int layer = 0; layer < max_layers && !frontier.empty(); ++layer) {
+    // The inactive face neighbours of the frontier, each once per thread (a thread-local mask; a voxel two
+    // threads both found is skipped when the layer is inserted).
     std::vector<Coord> candidates;
     {
-      tbb::combinable<std::vector<Coord>> found;
+      tbb::combinable<std::pair<MaskTree, std::vector<Coord>>> found;
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frontier.size(), 512), [&](const auto& r) {
         openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-        std::vector<Coord>& out = found.local();
+        auto& [seen, out] = found.local();
+        openvdb::tree::ValueAccessor<MaskTree> sacc(seen);
         for (std::size_t i = r.begin(); i != r.end(); ++i)
-          for (const Coord& f : kFace)
-            if (!acc.isValueOn(frontier[i] + f)) out.push_back(frontier[i] + f);
+          for (const Coord& f : kFace) {
+            const Coord c = frontier[i] + f;
+            if (acc.isValueOn(c) || sacc.isValueOn(c)) continue;
+            sacc.setValueOn(c);
+            out.push_back(c);
+          }
       });
-      found.combine_each([&](const std::vector<Coord>& v) { candidates.insert(candidates.end(), v.begin(), v.end()); });
+      found.combine_each([&](const auto& part) { candidates.insert(candidates.end(), part.second.begin(), part.second.end()); });
     }
-    tbb::parallel_sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     std::vector<float> values(candidates.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 256), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
@@ -134,13 +138,114 @@ std::size_t restore_band_width(FloatGrid& grid, tbb::combinable<std::vector<Coor
     frontier.clear();
     openvdb::tree::ValueAccessor<FloatTree> acc(tree);
     for (std::size_t i = 0; i < candidates.size(); ++i) {
-      if (std::isnan(values[i])) continue;
+      if (std::isnan(values[i]) || acc.isValueOn(candidates[i])) continue;
       acc.setValueOn(candidates[i], values[i]);
       ++added;
       if (std::abs(values[i]) < frontier_limit) frontier.push_back(candidates[i]);
     }
   }
   return added;
+}
+
+using Leaf = FloatTree::LeafNodeType;
+constexpr int kDim = static_cast<int>(Leaf::DIM);
+static_assert(kDim == 8, "the padded leaf copies assume 8^3 leaves");
+constexpr int kPad = kDim + 2;
+using PaddedLeaf = float[kPad][kPad][kPad];
+
+/// Copies a leaf's values to pad[1..8]^3 and the adjacent face layers of its six neighbours (their buffers, or
+/// the value of the tile there) to the halo, so a 7-point stencil anywhere in the leaf reads plain memory
+/// instead of the tree. The halo's edges and corners are not set.
+template <class Accessor>
+void load_padded(const Leaf& leaf, Accessor& acc, PaddedLeaf& pad) {
+  const float* in = leaf.buffer().data();
+  for (int x = 0; x < kDim; ++x)
+    for (int y = 0; y < kDim; ++y) std::copy_n(in + (x * kDim + y) * kDim, kDim, &pad[x + 1][y + 1][1]);
+  const Coord o = leaf.origin();
+  for (int side = 0; side < 2; ++side) {
+    const int src = side == 0 ? kDim - 1 : 0;  // the neighbour's layer next to this leaf
+    const int dst = side == 0 ? 0 : kDim + 1;
+    const int step = side == 0 ? -1 : kDim;
+    const auto face = [&](const Coord& c, auto&& store) {
+      if (const Leaf* nb = acc.probeConstLeaf(c)) {
+        const float* nd = nb->buffer().data();
+        for (int i = 0; i < kDim; ++i)
+          for (int j = 0; j < kDim; ++j) store(i, j, [&](int a, int b, int cc) { return nd[(a * kDim + b) * kDim + cc]; });
+      } else {
+        const float tile = acc.getValue(c);
+        for (int i = 0; i < kDim; ++i)
+          for (int j = 0; j < kDim; ++j) store(i, j, [tile](int, int, int) { return tile; });
+      }
+    };
+    face(o.offsetBy(step, 0, 0), [&](int i, int j, auto&& at) { pad[dst][i + 1][j + 1] = at(src, i, j); });
+    face(o.offsetBy(0, step, 0), [&](int i, int j, auto&& at) { pad[i + 1][dst][j + 1] = at(i, src, j); });
+    face(o.offsetBy(0, 0, step), [&](int i, int j, auto&& at) { pad[i + 1][j + 1][dst] = at(i, j, src); });
+  }
+}
+
+/// OpenVDB's LevelSetTracker::normalize() with FIRST_BIAS and TVD_RK1 (openvdb/tools/LevelSetTracker.h,
+/// Normalizer::eval: a Jacobi sweep phi <- phi - dt S(phi) (|grad phi| - 1), Godunov's upwind |grad phi|^2 from
+/// first-order one-sided differences, dt = 0.3 h), followed by its prune() (voxels that reached +-background
+/// switched off, then pruneLevelSet). The float arithmetic is the tracker's, operation for operation; what
+/// differs is the access: the tracker reads each voxel's 7-point stencil through a tree accessor, here each leaf
+/// is copied once with a one-voxel halo (load_padded) and the stencils are read from that copy. The trimming is folded into the last sweep.
+void normalize_level_set(FloatGrid& grid, int sweeps) {
+  FloatTree& tree = grid.tree();
+  const float dx = static_cast<float>(grid.voxelSize()[0]);
+  const float dt = dx * 0.3f, inv_dx = 1.0f / dx;
+  const float gamma = tree.background();
+  const float eps = openvdb::math::Tolerance<float>::value();
+  if (sweeps > 0) {
+    openvdb::tree::LeafManager<FloatTree> lm(tree, 1);  // buffer 1: the sweep's output (inactive values kept)
+    for (int s = 0; s < sweeps; ++s) {
+      const bool last = s + 1 == sweeps;
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 8), [&](const auto& r) {
+        openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
+        alignas(64) PaddedLeaf pad;
+        for (std::size_t l = r.begin(); l != r.end(); ++l) {
+          Leaf& leaf = lm.leaf(l);
+          float* out = lm.getBuffer(l, 1).data();
+          load_padded(leaf, acc, pad);
+          for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
+            const openvdb::Index pos = it.pos();
+            const int x = int(pos >> (2 * Leaf::LOG2DIM)) + 1, y = int((pos >> Leaf::LOG2DIM) & (kDim - 1)) + 1,
+                      z = int(pos & (kDim - 1)) + 1;
+            const float p0 = pad[x][y][z];
+            const float xm = p0 - pad[x - 1][y][z], xp = pad[x + 1][y][z] - p0;
+            const float ym = p0 - pad[x][y - 1][z], yp = pad[x][y + 1][z] - p0;
+            const float zm = p0 - pad[x][y][z - 1], zp = pad[x][y][z + 1] - p0;
+            // openvdb::math::GodunovsNormSqrd(p0 > 0, down, up)
+            const bool outside = p0 > 0;
+            const auto upwind = [outside](float m, float p) {
+              const float a = outside ? std::max(m, 0.0f) : std::min(m, 0.0f);
+              const float b = outside ? std::min(p, 0.0f) : std::max(p, 0.0f);
+              return std::max(a * a, b * b);
+            };
+            float g2 = upwind(xm, xp);
+            g2 += upwind(ym, yp);
+            g2 += upwind(zm, zp);
+            const float sgn = p0 / (std::sqrt(p0 * p0 + g2) + eps);
+            const float v = p0 - dt * sgn * (std::sqrt(g2) * inv_dx - 1.0f);
+            if (last && std::abs(v) >= gamma) {
+              out[pos] = v < 0 ? -gamma : gamma;
+              leaf.setValueOff(pos);  // as the tracker does: the iterator looks for the next bit on after pos
+            } else {
+              out[pos] = v;
+            }
+          }
+        }
+      });
+      lm.swapLeafBuffer(1);
+    }
+  } else {
+    // No sweep: only the tracker's trimming.
+    openvdb::tree::LeafManager<FloatTree> lm(tree);
+    lm.foreach([gamma](Leaf& leaf, std::size_t) {
+      for (auto it = leaf.beginValueOn(); it; ++it)
+        if (std::abs(*it) >= gamma) leaf.setValueOff(it.pos(), *it < 0 ? -gamma : gamma);
+    });
+  }
+  openvdb::tools::pruneLevelSet(tree);
 }
 
 }  // namespace
@@ -297,40 +402,30 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     // which is where the map compressed it: left unscaled, those values would be distances stretched by
     // 1 / sigma); a voxel with neither neighbour along some axis in the band keeps its value. Results go to an
     // auxiliary buffer (initialised as a copy by the LeafManager) so every difference reads the unscaled values.
-    // Neighbours inside the leaf are read from its buffer directly, the others through an accessor.
+    // Neighbours are read from a padded copy of each leaf (load_padded).
     openvdb::tree::LeafManager<FloatTree> lm(target->tree(), 1);
     const FloatTree& tt = target->tree();
     const Mat3 At = map.A.transpose();  // index-space differences -> world gradient
-    using Leaf = FloatTree::LeafNodeType;
-    constexpr int kDim = static_cast<int>(Leaf::DIM);
-    constexpr int kStride[3] = {kDim * kDim, kDim, 1};  // LeafNode offset = (x * DIM + y) * DIM + z
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
       openvdb::tree::ValueAccessor<const FloatTree> acc(tt);
       std::vector<Coord>& edge = band_edges.local();
+      alignas(64) PaddedLeaf pad;
       for (std::size_t l = r.begin(); l != r.end(); ++l) {
         const Leaf& leaf = lm.leaf(l);
-        const float* data = leaf.buffer().data();
+        load_padded(leaf, acc, pad);
         float* out = lm.getBuffer(l, 1).data();
         for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
           const openvdb::Index pos = it.pos();
-          const int ijk[3] = {int(pos >> (2 * Leaf::LOG2DIM)), int((pos >> Leaf::LOG2DIM) & (kDim - 1)),
-                              int(pos & (kDim - 1))};
-          const float v = data[pos];
+          const int x = int(pos >> (2 * Leaf::LOG2DIM)) + 1, y = int((pos >> Leaf::LOG2DIM) & (kDim - 1)) + 1,
+                    z = int(pos & (kDim - 1)) + 1;
+          const float v = pad[x][y][z];
+          const float nb[3][2] = {{pad[x - 1][y][z], pad[x + 1][y][z]},
+                                  {pad[x][y - 1][z], pad[x][y + 1][z]},
+                                  {pad[x][y][z - 1], pad[x][y][z + 1]}};
           Vec3 diff;
           bool known = true, edge_noted = false;
           for (int a = 0; a < 3 && known; ++a) {
-            float n[2];
-            for (int side = 0; side < 2; ++side) {
-              const int step = side == 0 ? -1 : 1;
-              const int q = ijk[a] + step;
-              if (q >= 0 && q < kDim) {
-                n[side] = data[pos + step * kStride[a]];
-              } else {
-                Coord c = leaf.offsetToGlobalCoord(pos);
-                c[a] += step;
-                n[side] = acc.getValue(c);
-              }
-            }
+            const float* n = nb[a];
             const bool lo = std::abs(n[0]) < background, hi = std::abs(n[1]) < background;
             if (!(lo && hi) && !edge_noted) {
               edge.push_back(leaf.offsetToGlobalCoord(pos));
@@ -367,17 +462,13 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
     const float wf = static_cast<float>(w);
     out = openvdb::tools::levelSetRebuild(*target, 0.0f, wf, wf, &target->transform());
   } else {
-    openvdb::tools::LevelSetTracker<FloatGrid> tracker(*target);
-    tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
-    tracker.setTemporalScheme(openvdb::math::TVD_RK1);
-    // w - 1 iterations by default: every voxel starts from a first-order distance (one-sided at the band's
-    // edge), and on the narrow-band test (h = 1/30) a third iteration moved the zero set slightly more (mean
-    // error 4.1e-4 against 3.8e-4) while making |grad| a little more uniform (mean |1 - |grad|| 0.0074 against
-    // 0.0090); it costs a fifth of the warp.
-    tracker.setNormCount(options.normalize_iterations >= 0 ? options.normalize_iterations
-                                                         : std::max(1, static_cast<int>(std::ceil(w)) - 1));
-    tracker.normalize();
-    tracker.prune();
+    // LevelSetTracker's first-order normalisation (normalize_level_set). w - 1 iterations by default: every
+    // voxel starts from a first-order distance (one-sided at the band's edge), and on the narrow-band test
+    // (h = 1/30) a third iteration moved the zero set slightly more (mean error 4.1e-4 against 3.8e-4) while
+    // making |grad| a little more uniform (mean |1 - |grad|| 0.0074 against 0.0090).
+    normalize_level_set(*target, options.normalize_iterations >= 0
+                                     ? options.normalize_iterations
+                                     : std::max(1, static_cast<int>(std::ceil(w)) - 1));
     if (stretch.lo < 1.0) result.band_restored_voxels = restore_band_width(*target, band_edges);
     out = target;
   }
