@@ -377,7 +377,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
       stack.inverse(pts.data(), pre.data(), status.data(), n, inverse_options);
       for (std::size_t q = 0; q < n; ++q) {
         float value = background;
-        if (status[q] == kernel::InverseStatus::Converged || status[q] == kernel::InverseStatus::Identity) {
+        if (kernel::converged(status[q])) {
           const Vec3 x(pre[3 * q], pre[3 * q + 1], pre[3 * q + 2]);
           const double phi = detail::trilinear(sacc, map.to_index(x), nullptr);
           value = static_cast<float>(std::clamp(phi, -double(background), double(background)));
