@@ -48,6 +48,12 @@ if(FFD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
+# The instrumented builds compile the evaluation core for AVX2 and the scalar baseline only (kernel/CMakeLists.txt):
+# each SIMD target is another instrumented copy of the core, the slowest TU to build; the Release tests check
+# every target.
+if(FFD_SANITIZE OR FFD_FUZZ)
+  set(FFD_HWY_EXTRA_DISABLED "|HWY_AVX3|HWY_AVX3_DL|HWY_SSE4")
+endif()
 # -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 

@@ -13,6 +13,10 @@ function(ffd_add_test name)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ffd_test_support ${T_LIBS})
   target_compile_definitions(${name} PRIVATE FFD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              FFD_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  # The instrumented builds compile fewer SIMD targets (CMakeLists.txt): simd_test.cpp checks the list accordingly.
+  if(FFD_HWY_EXTRA_DISABLED)
+    target_compile_definitions(${name} PRIVATE FFD_SIMD_FEWER_TARGETS)
+  endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endfunction()
 

@@ -97,10 +97,22 @@ TEST_CASE("simd: the supported targets include this processor's and can be force
   REQUIRE(targets.back() == "scalar");
 #if defined(__x86_64__)
   __builtin_cpu_init();
-  CHECK(has("sse4") == (__builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2")));
-  CHECK(has("avx2") == (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")));
-  CHECK(has("avx512") == (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw")));
+  const bool sse4 = __builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2");
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+#ifdef FFD_SIMD_FEWER_TARGETS
+  // Sanitizer builds compile AVX2 and the baseline only (CMakeLists.txt): each listed target must still run here.
+  (void)sse4;
+  (void)avx512;
+  CHECK(!has("sse4"));
+  CHECK(has("avx2") == avx2);
+  CHECK(!has("avx512"));
+#else
+  CHECK(has("sse4") == sse4);
+  CHECK(has("avx2") == avx2);
+  CHECK(has("avx512") == avx512);
+#endif
 #endif
   // With FFD_SIMD unset (as under ctest) the best target is in use.
   if (bz::simd_environment_note().empty() && std::getenv("FFD_SIMD") == nullptr) CHECK(bz::simd_target() == targets.front());
