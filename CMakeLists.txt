@@ -19,6 +19,11 @@ option(FFD_BUILD_TESTS "Build the Catch2 tests" ON)
 option(FFD_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(FFD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FFD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; instruments every library with ASan+UBSan)" OFF)
+option(FFD_TSAN "Build with ThreadSanitizer (docs/reliability.md); excludes FFD_SANITIZE and FFD_FUZZ" OFF)
+if(FFD_TSAN AND (FFD_SANITIZE OR FFD_FUZZ))
+  message(FATAL_ERROR "FFD_TSAN cannot be combined with FFD_SANITIZE or FFD_FUZZ: ThreadSanitizer and AddressSanitizer "
+                      "exclude each other; use separate build directories (scripts/reliability.sh)")
+endif()
 if(FFD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(WARNING "FFD_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: no fuzz targets")
   set(FFD_FUZZ OFF)
@@ -48,10 +53,17 @@ if(FFD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
+if(FFD_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  # Debian's libtbb is not instrumented: TBB's headers then announce their task handoffs through ITT, and the
+  # TSan test binary's tests/tsan/tbb_annotations.cpp turns those into happens-before edges (docs/reliability.md).
+  add_compile_definitions(TBB_USE_PROFILING_TOOLS=2)
+endif()
 # The instrumented builds compile the evaluation core for AVX2 and the scalar baseline only (kernel/CMakeLists.txt):
 # each SIMD target is another instrumented copy of the core, the slowest TU to build; the Release tests check
 # every target.
-if(FFD_SANITIZE OR FFD_FUZZ)
+if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
   set(FFD_HWY_EXTRA_DISABLED "|HWY_AVX3|HWY_AVX3_DL|HWY_SSE4")
 endif()
 # -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.

@@ -20,6 +20,12 @@ function(ffd_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endfunction()
 
+# A ThreadSanitizer build has one test binary of its own: the multi-threaded paths only (tests/tsan/tests.cmake).
+if(FFD_TSAN)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/tsan/tests.cmake)
+  return()
+endif()
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/kernel/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/io/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/solids/tests.cmake)
