@@ -1,26 +1,23 @@
 // Implicit-solid files (docs/implicit-format.md, version 1): reader and writer.
 //
-// The reader parses with a SAX pass of nlohmann_json that records, for every value path, the byte offset where
-// it was read (the DOM keeps no positions), refusing duplicate keys on the way; then an explicit-stack walk of
-// the document checks every node and emits the shape's post-order program directly (no recursion, however
-// deep the CSG nesting). Numbers are written with nlohmann's shortest round-trip formatting.
+// The reader parses with io/json (ffd/io/json/positioned.hpp: the line of every value, duplicate keys and
+// overflowing numbers refused, a depth limit); then an explicit-stack walk of the document checks every node and
+// emits the shape's post-order program directly (no recursion, however deep the CSG nesting). Numbers are
+// written with nlohmann's shortest round-trip formatting.
 #include "ffd/io/implicit/file.hpp"
 
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/errors.hpp"
+#include "ffd/io/json/positioned.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <sstream>
-#include <unordered_map>
 #include <vector>
 
 namespace ffd::io {
@@ -36,152 +33,8 @@ using solids::RigidTransform;
 
 constexpr double kPi = 3.14159265358979323846;
 
-long line_of_offset(const std::string& text, std::size_t offset) {
-  offset = std::min(offset, text.size());
-  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
-}
-
-/// Forward iterator that publishes how far nlohmann has read (it reads one character at a time).
-class TrackingIterator {
- public:
-  using iterator_category = std::forward_iterator_tag;
-  using value_type = char;
-  using difference_type = std::ptrdiff_t;
-  using pointer = const char*;
-  using reference = const char&;
-  TrackingIterator(const char* p, const char** latest) : p_(p), latest_(latest) {}
-  reference operator*() const { return *p_; }
-  TrackingIterator& operator++() {
-    *latest_ = ++p_;
-    return *this;
-  }
-  TrackingIterator operator++(int) {
-    TrackingIterator o = *this;
-    ++*this;
-    return o;
-  }
-  bool operator==(const TrackingIterator& o) const { return p_ == o.p_; }
-  bool operator!=(const TrackingIterator& o) const { return p_ != o.p_; }
-
- private:
-  const char* p_;
-  const char** latest_;
-};
-
 std::string child(const std::string& parent, const std::string& key) { return parent.empty() ? key : parent + "." + key; }
 std::string child(const std::string& parent, std::size_t i) { return parent + "[" + std::to_string(i) + "]"; }
-
-struct Document {
-  json root;
-  /// Byte offset of every value, in the order the parser met them (document pre-order).
-  std::vector<std::size_t> event_offsets;
-  /// The same offsets by value, filled after parsing (pointers are stable once the DOM is complete).
-  std::unordered_map<const json*, std::size_t> offsets;
-};
-
-/// Pre-order walk of the finished DOM (ordered_json keeps document order), pairing values with offsets.
-void index_offsets(Document& d) {
-  std::vector<const json*> stack{&d.root};
-  std::size_t k = 0;
-  while (!stack.empty() && k < d.event_offsets.size()) {
-    const json* v = stack.back();
-    stack.pop_back();
-    d.offsets[v] = d.event_offsets[k++];
-    if (v->is_structured()) {
-      std::vector<const json*> kids;
-      for (const auto& c : *v) kids.push_back(&c);
-      for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back(*it);
-    }
-  }
-}
-
-class Builder final : public nlohmann::json_sax<json> {
- public:
-  Builder(Document& d, const std::string& text, const char* const* latest) : doc_(d), text_(text), latest_(latest) {}
-  bool null() override { return put(json(nullptr)); }
-  bool boolean(bool v) override { return put(json(v)); }
-  bool number_integer(number_integer_t v) override { return put(json(v)); }
-  bool number_unsigned(number_unsigned_t v) override { return put(json(v)); }
-  bool number_float(number_float_t v, const string_t&) override { return put(json(v)); }
-  bool string(string_t& v) override { return put(json(std::move(v))); }
-  bool binary(binary_t& v) override { return put(json::binary(std::move(v))); }
-  bool start_object(std::size_t) override { return open(json::object()); }
-  bool end_object() override { return close(); }
-  bool start_array(std::size_t) override { return open(json::array()); }
-  bool end_array() override { return close(); }
-  bool key(string_t& k) override {
-    const Open& top = open_.back();
-    if (top.value->contains(k)) {
-      message_ = "duplicate field " + k;
-      offset_ = read();
-      return false;
-    }
-    key_ = k;
-    return true;
-  }
-  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& ex) override {
-    offset_ = position > 0 ? position - 1 : 0;
-    if (ex.id == 406) {
-      message_ = "a number is not finite (" + token + " overflows a double)";
-      return false;
-    }
-    std::string what = ex.what();
-    const std::size_t colon = what.find(": ", what.find("parse error"));
-    message_ = "invalid JSON: " + (colon != std::string::npos ? what.substr(colon + 2) : what);
-    return false;
-  }
-  const std::string& message() const { return message_; }
-  std::size_t offset() const { return offset_; }
-
- private:
-  struct Open {
-    json* value;
-  };
-  std::size_t read() const {
-    const auto n = static_cast<std::size_t>(*latest_ - text_.data());
-    return n > 0 ? n - 1 : 0;
-  }
-  json* place(json&& v) {
-    doc_.event_offsets.push_back(read());
-    if (open_.empty()) {
-      doc_.root = std::move(v);
-      return &doc_.root;
-    }
-    json& top = *open_.back().value;
-    if (top.is_array()) {
-      top.push_back(std::move(v));
-      return &top.back();
-    }
-    json& slot = top[key_];
-    slot = std::move(v);
-    return &slot;
-  }
-  bool put(json&& v) {
-    place(std::move(v));
-    return true;
-  }
-  bool open(json&& v) {
-    if (open_.size() >= kImplicitMaxReadDepth) {
-      message_ = "the JSON nests deeper than " + std::to_string(kImplicitMaxReadDepth) +
-                 " levels (the reader's limit, about " + std::to_string(kImplicitMaxReadDepth / 2) + " CSG operations deep)";
-      offset_ = read();
-      return false;
-    }
-    open_.push_back({place(std::move(v))});
-    return true;
-  }
-  bool close() {
-    open_.pop_back();
-    return true;
-  }
-  Document& doc_;
-  const std::string& text_;
-  const char* const* latest_;
-  std::vector<Open> open_;
-  std::string key_;
-  std::string message_;
-  std::size_t offset_ = 0;
-};
 
 std::string type_name(const json& v) {
   if (v.is_number()) return "a number";
@@ -225,11 +78,10 @@ struct PathRecord {
 
 class Reader {
  public:
-  Reader(const std::string& text, const std::string& source, const Document& doc)
-      : text_(text), source_(source), doc_(doc) {}
+  Reader(const std::string& source, const PositionedJson& doc) : source_(source), doc_(doc) {}
 
   solids::ImplicitShape read() {
-    const json& root = doc_.root;
+    const json& root = doc_.root();
     if (!root.is_object()) fail(root, "the top level must be a JSON object (an ffd-implicit file), not " + type_name(root));
     const auto fmt = root.find("format");
     if (fmt == root.end()) fail(root, std::string("missing field format (expected \"") + kImplicitFormatName + "\")");
@@ -253,12 +105,8 @@ class Reader {
   }
 
  private:
-  long line_of(const json& v) const {
-    const auto it = doc_.offsets.find(&v);
-    return it == doc_.offsets.end() ? 0 : line_of_offset(text_, it->second);
-  }
   [[noreturn]] void fail(const json& at, const std::string& message) const {
-    throw ParseError(source_, message, line_of(at));
+    throw ParseError(source_, message, doc_.line(at));
   }
   /// "solid.children[3].children[0]"; very deep paths keep their two ends.
   std::string path(long id) const {
@@ -433,9 +281,8 @@ class Reader {
     return in;
   }
 
-  const std::string& text_;
   const std::string& source_;
-  const Document& doc_;
+  const PositionedJson& doc_;
   std::vector<PathRecord> records_;
 };
 
@@ -457,25 +304,14 @@ void put_placement(nlohmann::ordered_json& node, const RigidTransform& t) {
 solids::ImplicitShape parse_implicit(const std::string& text, const std::string& source) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw ParseError(source, "empty file (expected an ffd-implicit JSON object)", 1);
-  Document doc;
-  const char* latest = text.data();
-  Builder b(doc, text, &latest);
-  const bool ok = json::sax_parse(TrackingIterator(text.data(), &latest),
-                                  TrackingIterator(text.data() + text.size(), &latest), &b, json::input_format_t::json,
-                                  true);
-  if (!ok) throw ParseError(source, b.message().empty() ? "invalid JSON" : b.message(), line_of_offset(text, b.offset()));
-  index_offsets(doc);
-  return Reader(text, source, doc).read();
+  const PositionedJson doc(text, source, kImplicitMaxReadDepth,
+                           "the JSON nests deeper than " + std::to_string(kImplicitMaxReadDepth) +
+                               " levels (the reader's limit, about " + std::to_string(kImplicitMaxReadDepth / 2) +
+                               " CSG operations deep)");
+  return Reader(source, doc).read();
 }
 
-solids::ImplicitShape read_implicit(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, path + ": cannot read: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path, path + ": cannot read");
-  return parse_implicit(ss.str(), path);
-}
+solids::ImplicitShape read_implicit(const std::string& path) { return parse_implicit(read_text_file(path), path); }
 
 std::string implicit_to_json(const solids::ImplicitShape& shape, const std::string& units) {
   if (shape.depth() > kImplicitMaxWriteDepth)

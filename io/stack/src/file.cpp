@@ -1,10 +1,9 @@
 // Stack files (docs/stack-format.md, version 1): reader and writer.
 //
-// Reading is two steps. First a SAX pass of nlohmann_json builds the document and remembers, for every value
-// and key, where in the text it was read (nlohmann's DOM keeps no positions), so that later field errors can
-// name their line; the same pass refuses duplicate keys (nlohmann would silently keep the last) and numbers
-// that overflow a double. Then the document is checked field by field against the format page, and every
-// message names the field with its index path ("stages[1].displacements[5][2]").
+// Reading is two steps. First io/json parses the text into a document that knows the line of every value and
+// key (ffd/io/json/positioned.hpp), refusing duplicate keys, numbers that overflow a double and nesting deeper
+// than kStackMaxNesting. Then the document is checked field by field against the format page, and every
+// message names the field with its index path ("stages[1].displacements[5][2]") and the line of the value.
 //
 // Writing emits each number with nlohmann's dump, whose double formatting is shortest round-trip (Grisu2
 // with exact fallback): parse(dump(x)) == x bit for bit. The layout (one control point per line) is written by
@@ -13,227 +12,33 @@
 
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/errors.hpp"
+#include "ffd/io/json/positioned.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <initializer_list>
-#include <iterator>
 #include <memory>
 #include <optional>
 #include <sstream>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
 namespace ffd::io {
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 using kernel::Degree;
 using kernel::Mat3;
 using kernel::Vec3;
-
-// ---------------------------------------------------------------------------------------------------------
-// Positions in the text.
-
-/// 1-based line and column of byte `offset` of `text`.
-std::pair<long, long> line_and_column(const std::string& text, std::size_t offset) {
-  offset = std::min(offset, text.size());
-  long line = 1;
-  std::size_t line_start = 0;
-  for (std::size_t i = 0; i < offset; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  }
-  return {line, static_cast<long>(offset - line_start) + 1};
-}
-
-/// A forward iterator over the text that publishes how far the parser has read: nlohmann reads its input
-/// one character at a time through the iterator, so `*latest` is always one past the last character read.
-class TrackingIterator {
- public:
-  using iterator_category = std::forward_iterator_tag;
-  using value_type = char;
-  using difference_type = std::ptrdiff_t;
-  using pointer = const char*;
-  using reference = const char&;
-
-  TrackingIterator(const char* p, const char** latest) : p_(p), latest_(latest) {}
-  reference operator*() const { return *p_; }
-  TrackingIterator& operator++() {
-    ++p_;
-    *latest_ = p_;
-    return *this;
-  }
-  TrackingIterator operator++(int) {
-    TrackingIterator old = *this;
-    ++*this;
-    return old;
-  }
-  bool operator==(const TrackingIterator& o) const { return p_ == o.p_; }
-  bool operator!=(const TrackingIterator& o) const { return p_ != o.p_; }
-
- private:
-  const char* p_;
-  const char** latest_;
-};
-
-/// The parsed document and, per value path ("" for the root, "stages[1].degree"), the byte offset of the last
-/// character read when the value (or, for "path#key", its key) was reported: the opening bracket of an array or
-/// object, the last character of (or just after) a scalar.
-struct Document {
-  json root;
-  std::unordered_map<std::string, std::size_t> offsets;
-};
 
 std::string child_path(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
 std::string child_path(const std::string& parent, std::size_t index) {
   return parent + "[" + std::to_string(index) + "]";
-}
-
-/// SAX handler that builds the DOM (as nlohmann's own DOM parser does) and records positions.
-class PositionedDomBuilder final : public nlohmann::json_sax<json> {
- public:
-  PositionedDomBuilder(Document& doc, const std::string& text, const char* const* latest)
-      : doc_(doc), text_(text), begin_(text.data()), latest_(latest) {}
-
-  bool null() override { return put(json(nullptr)); }
-  bool boolean(bool v) override { return put(json(v)); }
-  bool number_integer(number_integer_t v) override { return put(json(v)); }
-  bool number_unsigned(number_unsigned_t v) override { return put(json(v)); }
-  bool number_float(number_float_t v, const string_t&) override { return put(json(v)); }
-  bool string(string_t& v) override { return put(json(std::move(v))); }
-  bool binary(binary_t& v) override { return put(json::binary(std::move(v))); }
-
-  bool start_object(std::size_t) override { return open(json::object()); }
-  bool end_object() override { return close(); }
-  bool start_array(std::size_t) override { return open(json::array()); }
-  bool end_array() override { return close(); }
-
-  bool key(string_t& k) override {
-    Open& top = open_.back();
-    const std::string path = child_path(top.path, k);
-    if (top.value->contains(k)) {
-      error_message_ = "duplicate field " + path;
-      error_offset_ = last_read();
-      return false;
-    }
-    doc_.offsets[path + "#key"] = last_read();
-    pending_key_ = k;
-    return true;
-  }
-
-  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& ex) override {
-    error_offset_ = position > 0 ? position - 1 : 0;
-    if (ex.id == 406) {
-      // out_of_range.406: a number literal too large for a double (nlohmann refuses, rather than store inf).
-      const std::string path = next_path();
-      error_message_ = (path.empty() ? "the number" : path) + " is not a finite number (" + token + " overflows a double)";
-      return false;
-    }
-    // "[json.exception.parse_error.101] parse error at line 3, column 4: syntax error ..." -> our own
-    // location prefix and nlohmann's explanation.
-    std::string what = ex.what();
-    const std::size_t colon = what.find(": ", what.find("parse error"));
-    if (colon != std::string::npos) what = what.substr(colon + 2);
-    const auto lc = line_and_column(text_, error_offset_);
-    error_message_ = "invalid JSON at column " + std::to_string(lc.second) + ": " + what;
-    return false;
-  }
-
-  const std::string& error_message() const { return error_message_; }
-  std::size_t error_offset() const { return error_offset_; }
-
- private:
-  struct Open {
-    json* value;
-    std::string path;
-  };
-
-  std::size_t last_read() const {
-    const std::size_t consumed = static_cast<std::size_t>(*latest_ - begin_);
-    return consumed > 0 ? consumed - 1 : 0;
-  }
-
-  std::string next_path() const {
-    if (open_.empty()) return "";
-    const Open& top = open_.back();
-    return top.value->is_array() ? child_path(top.path, top.value->size()) : child_path(top.path, pending_key_);
-  }
-
-  /// Inserts v where the parser is (root, array element or object member); returns it and its path.
-  json* place(json&& v, std::string& path) {
-    path = next_path();
-    doc_.offsets[path] = last_read();
-    if (open_.empty()) {
-      doc_.root = std::move(v);
-      return &doc_.root;
-    }
-    json& top = *open_.back().value;
-    if (top.is_array()) {
-      top.push_back(std::move(v));
-      return &top.back();
-    }
-    json& slot = top[pending_key_];
-    slot = std::move(v);
-    return &slot;
-  }
-
-  bool put(json&& v) {
-    std::string path;
-    place(std::move(v), path);
-    return true;
-  }
-  bool open(json&& v) {
-    if (open_.size() >= static_cast<std::size_t>(kStackMaxNesting)) {
-      error_message_ = "the JSON nests deeper than " + std::to_string(kStackMaxNesting) +
-                       " levels (the reader's limit; an ffd-stack file needs 4)";
-      error_offset_ = last_read();
-      return false;
-    }
-    std::string path;
-    json* p = place(std::move(v), path);
-    open_.push_back({p, std::move(path)});
-    return true;
-  }
-  bool close() {
-    open_.pop_back();
-    return true;
-  }
-
-  Document& doc_;
-  const std::string& text_;
-  const char* begin_;
-  const char* const* latest_;
-  std::vector<Open> open_;
-  std::string pending_key_;
-  std::string error_message_;
-  std::size_t error_offset_ = 0;
-};
-
-Document parse_document(const std::string& text, const std::string& source) {
-  Document doc;
-  const char* begin = text.data();
-  const char* latest = begin;
-  PositionedDomBuilder builder(doc, text, &latest);
-  const bool ok = json::sax_parse(TrackingIterator(begin, &latest), TrackingIterator(begin + text.size(), &latest),
-                                  &builder, json::input_format_t::json, /*strict=*/true);
-  if (!ok) {
-    const long line = line_and_column(text, builder.error_offset()).first;
-    throw ParseError(source, builder.error_message().empty() ? "invalid JSON" : builder.error_message(), line);
-  }
-  return doc;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -255,26 +60,25 @@ std::string type_name(const json& v) {
 
 class StackReader {
  public:
-  StackReader(const std::string& text, const std::string& source, const Document& doc)
-      : text_(text), source_(source), doc_(doc) {}
+  StackReader(const std::string& source, const PositionedJson& doc) : source_(source), doc_(doc) {}
 
   kernel::DeformationStack read() {
-    const json& root = doc_.root;
-    if (!root.is_object()) fail("", "the top level must be a JSON object (an ffd-stack file), not " + type_name(root));
+    const json& root = doc_.root();
+    if (!root.is_object()) fail(root, "the top level must be a JSON object (an ffd-stack file), not " + type_name(root));
 
     // format and version first: a newer file should say "unsupported version", not "unknown field".
     const json& format = require(root, "", "format", " (expected \"" + std::string(kStackFormatName) + "\")");
     if (!format.is_string() || format.get<std::string>() != kStackFormatName) {
-      fail("format", "format is " + (format.is_string() ? "\"" + format.get<std::string>() + "\"" : type_name(format)) +
+      fail(format, "format is " + (format.is_string() ? "\"" + format.get<std::string>() + "\"" : type_name(format)) +
                          ", expected \"" + kStackFormatName + "\"");
     }
     const json& version = require(root, "", "version", " (expected " + std::to_string(kStackFormatVersion) + ")");
     if (!version.is_number_integer()) {
-      fail("version", "version must be an integer (this reader knows version " + std::to_string(kStackFormatVersion) +
+      fail(version, "version must be an integer (this reader knows version " + std::to_string(kStackFormatVersion) +
                           "), not " + type_name(version));
     }
     if (version.get<long long>() != kStackFormatVersion) {
-      fail("version", "version " + std::to_string(version.get<long long>()) + " is not supported (this reader knows version " +
+      fail(version, "version " + std::to_string(version.get<long long>()) + " is not supported (this reader knows version " +
                           std::to_string(kStackFormatVersion) + ")");
     }
     allow_only(root, "", {"format", "version", "units", "stages"});
@@ -283,21 +87,21 @@ class StackReader {
     if (root.contains("units")) stack.set_units(string(root.at("units"), "units"));
 
     const json& stages = require(root, "", "stages", " (an array of stages)");
-    if (!stages.is_array()) fail("stages", "stages must be an array, not " + type_name(stages));
+    if (!stages.is_array()) fail(stages, "stages must be an array, not " + type_name(stages));
     if (stages.size() > kStackMaxStages) {
-      fail("stages", "stages has " + std::to_string(stages.size()) + " entries, more than the reader's limit of " +
+      fail(stages, "stages has " + std::to_string(stages.size()) + " entries, more than the reader's limit of " +
                          std::to_string(kStackMaxStages));
     }
     for (std::size_t i = 0; i < stages.size(); ++i) {
       const std::string path = child_path("stages", i);
       const json& stage = stages[i];
-      if (!stage.is_object()) fail(path, path + " must be an object, not " + type_name(stage));
-      const std::string type = string(require(stage, path, "type", " (the stage type, e.g. \"bernstein\")"),
-                                      child_path(path, "type"));
+      if (!stage.is_object()) fail(stage, path + " must be an object, not " + type_name(stage));
+      const json& type_json = require(stage, path, "type", " (the stage type, e.g. \"bernstein\")");
+      const std::string type = string(type_json, child_path(path, "type"));
       if (type == "bernstein") {
         stack.push_back(read_bernstein(stage, path));
       } else {
-        fail(child_path(path, "type"),
+        fail(type_json,
              path + ".type \"" + type + "\" is not a stage type this reader knows (it knows: bernstein)");
       }
     }
@@ -305,61 +109,62 @@ class StackReader {
   }
 
  private:
-  /// The line of `path` (or of its closest recorded ancestor) for messages.
-  long line_of(std::string path) const {
-    for (;;) {
-      const auto it = doc_.offsets.find(path);
-      if (it != doc_.offsets.end()) return line_and_column(text_, it->second).first;
-      if (path.empty()) return 0;
-      const std::size_t cut = path.find_last_of(".[#");
-      path = cut == std::string::npos ? std::string() : path.substr(0, cut);
-    }
+  /// Refuses the file with `message` on the line of `at` (a value of the document).
+  [[noreturn]] void fail(const json& at, const std::string& message) const {
+    throw ParseError(source_, message, doc_.line(at));
   }
-
-  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
-    throw ParseError(source_, message, line_of(path));
+  /// Refuses the file with `message` on the line of the key of the member whose value is `member`.
+  [[noreturn]] void fail_key(const json& member, const std::string& message) const {
+    throw ParseError(source_, message, doc_.key_line(member));
   }
 
   const json& require(const json& object, const std::string& path, const char* key, const std::string& hint) const {
     const auto it = object.find(key);
-    if (it == object.end()) fail(path, "missing field " + child_path(path, key) + hint);
+    if (it == object.end()) fail(object, "missing field " + child_path(path, key) + hint);
     return *it;
   }
 
   void allow_only(const json& object, const std::string& path, std::initializer_list<const char*> keys) const {
+    // Of several unknown fields, the first in key order is named (the order of nlohmann::json's std::map,
+    // which this reader used before the document kept document order).
+    auto unknown = object.end();
     for (auto it = object.begin(); it != object.end(); ++it) {
-      if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; })) {
-        std::string known;
-        for (const char* k : keys) known += (known.empty() ? "" : ", ") + std::string(k);
-        const std::string field = child_path(path, it.key());
-        fail(field + "#key", "unknown field " + field + " (allowed here: " + known + ")");
+      if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }) &&
+          (unknown == object.end() || it.key() < unknown.key())) {
+        unknown = it;
       }
+    }
+    if (unknown != object.end()) {
+      std::string known;
+      for (const char* k : keys) known += (known.empty() ? "" : ", ") + std::string(k);
+      const std::string field = child_path(path, unknown.key());
+      fail_key(unknown.value(), "unknown field " + field + " (allowed here: " + known + ")");
     }
   }
 
   std::string string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, path + " must be a string, not " + type_name(v));
+    if (!v.is_string()) fail(v, path + " must be a string, not " + type_name(v));
     return v.get<std::string>();
   }
 
   double number(const json& v, const std::string& path) const {
-    if (!v.is_number()) fail(path, path + " must be a number, not " + type_name(v));
+    if (!v.is_number()) fail(v, path + " must be a number, not " + type_name(v));
     const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(path, path + " is not a finite number");
+    if (!std::isfinite(x)) fail(v, path + " is not a finite number");
     return x;
   }
 
   Vec3 vec3(const json& v, const std::string& path) const {
-    if (!v.is_array()) fail(path, path + " must be an array of 3 numbers [x, y, z], not " + type_name(v));
-    if (v.size() != 3) fail(path, path + " has " + std::to_string(v.size()) + " entries, expected 3 ([x, y, z])");
+    if (!v.is_array()) fail(v, path + " must be an array of 3 numbers [x, y, z], not " + type_name(v));
+    if (v.size() != 3) fail(v, path + " has " + std::to_string(v.size()) + " entries, expected 3 ([x, y, z])");
     return Vec3(number(v[0], child_path(path, 0)), number(v[1], child_path(path, 1)), number(v[2], child_path(path, 2)));
   }
 
   int degree_entry(const json& v, const std::string& path) const {
-    if (!v.is_number_integer()) fail(path, path + " must be an integer, not " + type_name(v));
+    if (!v.is_number_integer()) fail(v, path + " must be an integer, not " + type_name(v));
     const long long d = v.get<long long>();
     if (d < 1 || d > kernel::kMaxDegree) {
-      fail(path, path + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(kernel::kMaxDegree));
+      fail(v, path + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(kernel::kMaxDegree));
     }
     return static_cast<int>(d);
   }
@@ -374,9 +179,9 @@ class StackReader {
 
     const std::string axes_path = child_path(path, "axes");
     const json& axes_json = require(stage, path, "axes", " (the edge vectors [S, T, U])");
-    if (!axes_json.is_array()) fail(axes_path, axes_path + " must be an array of 3 edge vectors [S, T, U], not " + type_name(axes_json));
+    if (!axes_json.is_array()) fail(axes_json, axes_path + " must be an array of 3 edge vectors [S, T, U], not " + type_name(axes_json));
     if (axes_json.size() != 3) {
-      fail(axes_path, axes_path + " has " + std::to_string(axes_json.size()) + " entries, expected 3 ([S, T, U])");
+      fail(axes_json, axes_path + " has " + std::to_string(axes_json.size()) + " entries, expected 3 ([S, T, U])");
     }
     Mat3 axes;
     for (int c = 0; c < 3; ++c) axes.col(c) = vec3(axes_json[c], child_path(axes_path, c));
@@ -392,14 +197,14 @@ class StackReader {
       msg.precision(3);
       msg << path << " has a degenerate frame: |det [S T U]| = " << volume << " is tiny relative to |S||T||U| = " << scale
           << " (the axes must span a parallelepiped of non-zero volume)";
-      fail(axes_path, msg.str());
+      fail(axes_json, msg.str());
     }
 
     const std::string degree_path = child_path(path, "degree");
     const json& degree_json = require(stage, path, "degree", " ([l, m, n])");
-    if (!degree_json.is_array()) fail(degree_path, degree_path + " must be an array of 3 integers [l, m, n], not " + type_name(degree_json));
+    if (!degree_json.is_array()) fail(degree_json, degree_path + " must be an array of 3 integers [l, m, n], not " + type_name(degree_json));
     if (degree_json.size() != 3) {
-      fail(degree_path, degree_path + " has " + std::to_string(degree_json.size()) + " entries, expected 3 ([l, m, n])");
+      fail(degree_json, degree_path + " has " + std::to_string(degree_json.size()) + " entries, expected 3 ([l, m, n])");
     }
     Degree degree{};
     for (int c = 0; c < 3; ++c) degree[c] = degree_entry(degree_json[c], child_path(degree_path, c));
@@ -407,16 +212,16 @@ class StackReader {
     const bool has_points = stage.contains("control_points");
     const bool has_displacements = stage.contains("displacements");
     if (has_points == has_displacements) {
-      fail(path, path + (has_points ? " has both control_points and displacements" : " has neither control_points nor displacements") +
+      fail(stage, path + (has_points ? " has both control_points and displacements" : " has neither control_points nor displacements") +
                      "; give exactly one");
     }
     const char* key = has_points ? "control_points" : "displacements";
     const std::string points_path = child_path(path, key);
     const json& points_json = stage.at(key);
     const std::size_t expected = static_cast<std::size_t>(degree[0] + 1) * (degree[1] + 1) * (degree[2] + 1);
-    if (!points_json.is_array()) fail(points_path, points_path + " must be an array of [x, y, z] triples, not " + type_name(points_json));
+    if (!points_json.is_array()) fail(points_json, points_path + " must be an array of [x, y, z] triples, not " + type_name(points_json));
     if (points_json.size() != expected) {
-      fail(points_path, points_path + " has " + std::to_string(points_json.size()) + " entries, expected " +
+      fail(points_json, points_path + " has " + std::to_string(points_json.size()) + " entries, expected " +
                             std::to_string(expected) + " for degree " + degree_string(degree));
     }
 
@@ -437,13 +242,12 @@ class StackReader {
     } catch (const kernel::InvalidArgument& e) {
       // What the kernel still refuses after the checks above (e.g. a displacement that overflows on adding
       // the rest position): its message names the control point.
-      fail(points_path, path + ": " + e.what());
+      fail(points_json, path + ": " + e.what());
     }
   }
 
-  const std::string& text_;
   const std::string& source_;
-  const Document& doc_;
+  const PositionedJson& doc_;
 };
 
 // ---------------------------------------------------------------------------------------------------------
@@ -469,20 +273,13 @@ void append_vec3(std::string& out, const Vec3& v) {
 kernel::DeformationStack parse_stack(const std::string& text, const std::string& source_name) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw ParseError(source_name, "empty file (expected an ffd-stack JSON object)", 1);
-  const Document doc = parse_document(text, source_name);
-  return StackReader(text, source_name, doc).read();
+  const PositionedJson doc(text, source_name, static_cast<std::size_t>(kStackMaxNesting),
+                           "the JSON nests deeper than " + std::to_string(kStackMaxNesting) +
+                               " levels (the reader's limit; an ffd-stack file needs 4)");
+  return StackReader(source_name, doc).read();
 }
 
-kernel::DeformationStack read_stack(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw IoError(path, path + ": cannot read: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, path + ": cannot read: " + std::strerror(errno));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError(path, path + ": cannot read: read error");
-  return parse_stack(text, path);
-}
+kernel::DeformationStack read_stack(const std::string& path) { return parse_stack(read_text_file(path), path); }
 
 std::string stack_to_json(const kernel::DeformationStack& stack) {
   std::string out;

@@ -535,7 +535,7 @@ def implicit_cases():
     case("implicit_zero_rotation_axis.json", doc({"type": "sphere", "radius": 1, "rotate": {"axis": [0, 0, 0], "degrees": 30}}),
          "mass {file}", ["solid.rotate.axis must not be the zero vector"])
     case("implicit_duplicate_key.json", '{"format": "ffd-implicit", "version": 1,\n "solid": {"type": "sphere",\n "radius": 1, "radius": 2}}\n',
-         "mass {file}", [":3: ", "duplicate field radius"])
+         "mass {file}", [":3: ", "duplicate field solid.radius"])
     case("implicit_not_object.json", '"sphere"\n', "mass {file}", ["top level must be a JSON object"])
     case("implicit_deep_nesting.json", None, "mass {file}", ["nests deeper than 65536 levels", "32768 CSG operations"], category="implicitguard",
          generated="deep_csg")

@@ -138,8 +138,8 @@ TEST_CASE("implicit json: unknown primitives, fields and bad values are refused 
              Catch::Contains("minor radius"));
   CHECK_THAT(error_of(wrap("{\"type\": \"sphere\"}")), Catch::Contains("missing field solid.radius"));
   CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": \"big\"}")), Catch::Contains("solid.radius must be a number"));
-  CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": 1e999}")), Catch::Contains("not finite (1e999 overflows a double)"));
-  CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": 1, \"radius\": 2}")), Catch::Contains("duplicate field radius"));
+  CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": 1e999}")), Catch::Contains("solid.radius is not a finite number (1e999 overflows a double)"));
+  CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": 1, \"radius\": 2}")), Catch::Contains("duplicate field solid.radius"));
   CHECK_THAT(error_of(wrap("{\"type\": \"union\", \"children\": []}")), Catch::Contains("non-empty array"));
   CHECK_THAT(error_of(wrap("{\"type\": \"sphere\", \"radius\": 1, \"rotate\": {\"axis\": [0,0,0], \"degrees\": 3}}")),
              Catch::Contains("zero vector"));

@@ -21,7 +21,7 @@ inline constexpr const char* kStackFormatName = "ffd-stack";
 inline constexpr int kStackFormatVersion = 1;
 /// The deepest JSON nesting a stack file may have: the format needs four levels (file, stages, stage, a
 /// control point); the margin leaves room for later stage types. Deeper input is refused while parsing, before
-/// the document is built (the reader keeps a path string per value, whose length grows with the depth).
+/// the document is built (ffd/io/json/positioned.hpp).
 inline constexpr int kStackMaxNesting = 16;
 /// The most stages a stack file may hold. Every map, Jacobian and inverse evaluates all stages in turn and the
 /// certificate checks each one, so a longer stack is a runaway file rather than a model.
