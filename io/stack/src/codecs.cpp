@@ -1,0 +1,16 @@
+// The registry of stage codecs (codec.hpp): one line per stage type. A new type T is its codec file
+// src/T_codec.cpp, defining T_codec(), and its line below (docs/stack-format.md, "Stage types").
+#include "codec.hpp"
+
+namespace ffd::io::detail {
+
+StageCodec bernstein_codec();
+
+const std::vector<StageCodec>& stage_codecs() {
+  static const std::vector<StageCodec> codecs{
+      bernstein_codec(),
+  };
+  return codecs;
+}
+
+}  // namespace ffd::io::detail
