@@ -1,8 +1,10 @@
 // Mesh writers (binary and ASCII STL, OFF, OBJ, PLY), atomic. No CGAL needed: the formats are simple, and
-// writing them here keeps full control of precision (round-trip decimals, float32 only where STL demands it).
+// writing them here keeps full control of precision (the round-trip decimals of ffd/io/core/text.hpp, float32
+// only where STL demands it).
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/core/paths.hpp"
+#include "ffd/io/core/text.hpp"
 #include "ffd/io/mesh/file.hpp"
 
 #include <Eigen/Geometry>
@@ -18,16 +20,6 @@ namespace ffd::io {
 namespace {
 
 using kernel::Vec3;
-
-// Shortest decimal that reads back as the same double.
-void put(std::string& out, double v) {
-  char buf[32];
-  for (int p = 15; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  out += buf;
-}
 
 Vec3 unit_normal(const solids::TriangleMesh& m, const std::array<std::uint32_t, 3>& t) {
   const Vec3 n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
@@ -62,14 +54,14 @@ void write_stl_ascii(std::ostream& out, const solids::TriangleMesh& m) {
     const Vec3 n = unit_normal(m, t);
     s += "  facet normal ";
     for (int c = 0; c < 3; ++c) {
-      put(s, n[c]);
+      append_round_trip(s, n[c]);
       s += c < 2 ? " " : "\n";
     }
     s += "    outer loop\n";
     for (int k = 0; k < 3; ++k) {
       s += "      vertex ";
       for (int c = 0; c < 3; ++c) {
-        put(s, m.vertices[t[k]][c]);
+        append_round_trip(s, m.vertices[t[k]][c]);
         s += c < 2 ? " " : "\n";
       }
     }
@@ -96,11 +88,11 @@ void write_text_mesh(std::ostream& out, const solids::TriangleMesh& m, std::stri
   };
   for (const Vec3& p : m.vertices) {
     s += vertex_prefix;
-    put(s, p.x());
+    append_round_trip(s, p.x());
     s += ' ';
-    put(s, p.y());
+    append_round_trip(s, p.y());
     s += ' ';
-    put(s, p.z());
+    append_round_trip(s, p.z());
     s += '\n';
     flush_if_full();
   }

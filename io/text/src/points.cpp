@@ -1,6 +1,6 @@
 // Points files: a line reader that is strict about what a coordinate is (three finite numbers, separated by
-// blanks and at most one comma between two numbers) and a writer built on std::to_chars, whose shortest form
-// is guaranteed to read back as the same double (C++17 [charconv]).
+// blanks and at most one comma between two numbers) and a writer of io's round-trip decimals
+// (ffd/io/core/text.hpp: std::to_chars' shortest form, guaranteed to read back as the same double).
 #include "ffd/io/text/points.hpp"
 
 #include "ffd/io/core/atomic_file.hpp"
@@ -109,12 +109,6 @@ kernel::PointsN3<double> read_points(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw IoError(path, path + ": cannot read: " + std::strerror(errno));
   return read_points(in, path);
-}
-
-void append_round_trip(std::string& out, double v) {
-  char buf[32];  // the longest shortest-form double ("-2.2250738585072014e-308") has 24 characters
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
 }
 
 void write_points(std::ostream& out, const double* xyz, std::size_t n) {

@@ -3,6 +3,7 @@
 // The writer prints shortest round-trip decimals, so reading back a written file gives the same doubles.
 #pragma once
 
+#include "ffd/io/core/text.hpp"  // append_round_trip, the form the writer prints (and callers that print points)
 #include "ffd/kernel/types.hpp"
 
 #include <cstddef>
@@ -24,8 +25,5 @@ void write_points(std::ostream& out, const double* xyz, std::size_t n);
 
 /// Writes a points file atomically; throws IoError naming the path on failure (the target is then untouched).
 void write_points(const std::string& path, const double* xyz, std::size_t n);
-
-/// Appends the shortest decimal form of v that reads back as exactly v ("0.1", "1e+16", "-0", "nan").
-void append_round_trip(std::string& out, double v);
 
 }  // namespace ffd::io
