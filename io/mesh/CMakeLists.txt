@@ -1,8 +1,12 @@
 # ffd_io_mesh: mesh files. read.cpp is the CGAL translation unit (CGAL polygon-soup readers); the writers and our own
-# grammar checks (syntax.cpp) need no CGAL.
+# grammar checks (syntax.cpp, the entry point; syntax/, one file per grammar) need no CGAL.
 add_library(ffd_io_mesh STATIC
   src/read.cpp
   src/syntax.cpp
+  src/syntax/stl.cpp
+  src/syntax/off.cpp
+  src/syntax/obj.cpp
+  src/syntax/ply.cpp
   src/write.cpp
   src/read_3mf.cpp
 )
