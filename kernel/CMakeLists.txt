@@ -1,12 +1,14 @@
 # ffd_kernel: pure math (Eigen + TBB + Highway). It links neither CGAL nor OpenVDB and gets none of their include
 # paths, so a stray include fails to build. No -frounding-math here.
-#   include/ffd/kernel/   the stage interface, the stack, progress, the Bernstein basis and evaluation core
+#   include/ffd/kernel/   the stage interface, the stack, the generic Newton inverse, progress, the Bernstein basis
+#                         and evaluation core
 #   src/                  their code; src/bernstein/eval.cpp is the one evaluation core (docs/simd.md)
 #   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice)
 add_library(ffd_kernel STATIC
   src/types.cpp
   src/stage.cpp
   src/stack.cpp
+  src/newton.cpp
   src/quadrature.cpp
   src/bernstein/basis.cpp
   src/bernstein/eval.cpp

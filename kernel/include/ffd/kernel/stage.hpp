@@ -138,7 +138,11 @@ class Stage {
     J = jacobian(x);
   }
 
-  /// Inverse of one point (docs/design.md §3).
+  /// Inverse of one point (docs/design.md §3). How a new stage type gets one: its own closed form where it has one
+  /// (an affine or rigid map, a twist about an axis), or the generic damped Newton of ffd/kernel/newton.hpp —
+  /// newton_inverse(*this, y, start, options) with a start near the preimage (the inverse of an affine
+  /// approximation; the Bernstein stage's is its least-squares affine part) — plus, where Newton may miss, a
+  /// fallback of its own (the Bernstein stage's subdivision search).
   virtual InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const = 0;
   /// Inverse of n points, row-major n×3; status[i] per point (may be null); points without preimage are NaN.
   /// The default runs the one-point inverse over TBB chunks.

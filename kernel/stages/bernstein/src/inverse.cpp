@@ -6,6 +6,8 @@
 // whose hull misses y are discarded), which also finds every preimage.
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
+#include "ffd/kernel/newton.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -20,54 +22,24 @@ namespace {
 
 // Newton iterations in the SIMD path before handing a lane to the scalar path.
 constexpr int kLaneIterations = 10;
-// Slack (stu units) within which a converged preimage counts as inside the closed box.
-constexpr double kBoxSlack = 1e-10;
+// Slack (stu units) of the box the scalar Newton's iterates are clamped to; its converged points are then put on
+// the closed box with their residual taken there (ffd/kernel/newton.hpp).
+constexpr double kBoxSlack = kNewtonBoxSlack;
 // Leaf size of the subdivision search (stu units): below it the map is close to affine and Newton from
 // the leaf centre converges to the leaf's preimage.
 constexpr double kLeafSize = 1.0 / 32.0;
 // Two preimages closer than this (stu units) are the same.
 constexpr double kSamePreimage = 1e-8;
 
-struct NewtonOutcome {
-  Vec3 stu;
-  double residual;
-  int iterations;
-  bool converged;
+// The lattice's map in its local coordinates, for the generic iteration (ffd/kernel/newton.hpp).
+struct LatticeLocalMap {
+  const BernsteinLattice& lattice;
+  void operator()(const Vec3& stu, Vec3& f, Mat3& D) const { lattice.map_and_local_derivatives(stu, f, D); }
 };
 
-// Damped Newton with backtracking line search on |F - y|, stu clamped to the box expanded by `clamp_slack`.
-NewtonOutcome damped_newton(const BernsteinLattice& L, const Vec3& y, Vec3 stu, double tol, int max_it,
-                            double clamp_slack) {
-  Vec3 f;
-  Mat3 D;
-  L.map_and_local_derivatives(stu, f, D);
-  double res = (f - y).norm();
-  int it = 0;
-  for (; it < max_it && res > tol; ++it) {
-    const Eigen::PartialPivLU<Mat3> lu(D);
-    Vec3 step = lu.solve(f - y);
-    if (!step.allFinite()) break;
-    double lambda = 1.0;
-    bool improved = false;
-    for (int ls = 0; ls < 30; ++ls) {
-      Vec3 cand = (stu - lambda * step).cwiseMax(Vec3::Constant(-clamp_slack)).cwiseMin(Vec3::Constant(1.0 + clamp_slack));
-      Vec3 fc;
-      Mat3 Dc;
-      L.map_and_local_derivatives(cand, fc, Dc);
-      const double rc = (fc - y).norm();
-      if (rc < res) {
-        stu = cand;
-        f = fc;
-        D = Dc;
-        res = rc;
-        improved = true;
-        break;
-      }
-      lambda *= 0.5;
-    }
-    if (!improved) break;
-  }
-  return {stu, res, it, res <= tol};
+// The scalar Newton of this stage: the generic damped, box-clamped iteration on the lattice's local map.
+NewtonOutcome damped_newton(const BernsteinLattice& L, const Vec3& y, const Vec3& stu, double tol, int max_it) {
+  return ffd::kernel::damped_newton(LatticeLocalMap{L}, y, stu, tol, max_it, kBoxSlack);
 }
 
 // Subdivision search for preimages of y over the sub-box [lo, hi] of stu with net V.
@@ -80,7 +52,7 @@ void subdivide_search(const BernsteinLattice& L, const Vec3& y, double tol, cons
   const Vec3 size = hi - lo;
   if (size.maxCoeff() <= kLeafSize || depth >= 60) {
     const Vec3 centre = 0.5 * (lo + hi);
-    const NewtonOutcome o = damped_newton(L, y, centre, tol, 60, kBoxSlack);
+    const NewtonOutcome o = damped_newton(L, y, centre, tol, 60);
     if (!o.converged) return;
     // Accept only preimages in this leaf (expanded a little): neighbours report their own.
     const Vec3 pad = 1e-6 * size;
@@ -161,8 +133,7 @@ InverseResult BernsteinStage::inverse(const Vec3& y, const InverseOptions& optio
   }
   const Vec3 stu0 = start_A_ * (y - start_b_);
   NewtonOutcome o = damped_newton(lattice_, y, stu0.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()), tol,
-                                  options.max_newton_iterations, kBoxSlack);
-  r.iterations = o.iterations;
+                                  options.max_newton_iterations);
   if (!o.converged && options.subdivision_fallback) {
     std::vector<Vec3> found;
     subdivide_search(lattice_, y, tol, lattice_.as_volume(), Vec3::Zero(), Vec3::Ones(), 0, true, found);
@@ -172,18 +143,10 @@ InverseResult BernsteinStage::inverse(const Vec3& y, const InverseOptions& optio
       o.converged = o.residual <= tol;
     }
   }
-  if (o.converged && in_unit_cube(o.stu, kBoxSlack)) {
-    r.point = fr.to_world(o.stu.cwiseMax(Vec3::Zero()).cwiseMin(Vec3::Ones()));
-    r.residual = o.residual;
-    r.status = InverseStatus::Converged;
-    return r;
-  }
-  if (!local_) {
-    r.status = InverseStatus::NoPreimage;
-    return r;
-  }
-  r.status = options.subdivision_fallback ? InverseStatus::Failed : InverseStatus::Failed;
-  return r;
+  // Not converged: NoPreimage for a global lattice (Newton and the subdivision search covered its box), Failed for
+  // a local one, with or without the fallback — y is inside its box, which a valid local lattice maps onto itself,
+  // so a preimage exists and the methods missed it (docs/design.md §3).
+  return newton_result(o, fr, !local_);
 }
 
 std::vector<Vec3> BernsteinStage::all_preimages(const Vec3& y, const InverseOptions& options) const {
