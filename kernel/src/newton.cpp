@@ -53,14 +53,27 @@ NewtonOutcome iterate(LocalMapRef F, const Vec3& y, Vec3 stu, double tol, int ma
 
 NewtonOutcome damped_newton(LocalMapRef F, const Vec3& y, const Vec3& stu0, double tolerance, int max_iterations,
                             double clamp_slack) {
-  return iterate(F, y, stu0, tolerance, max_iterations, clamp_slack);
+  NewtonOutcome o = iterate(F, y, stu0, tolerance, max_iterations, clamp_slack);
+  if (!o.converged) return o;
+  const Vec3 on_box = clamp_to_box(o.stu, 0.0);
+  if (on_box == o.stu) return o;
+  // The iterate converged up to clamp_slack outside the box: the point returned is on the box, and the residual
+  // contract is about that point, which can be ~slack * |D| away from y — far more than the tolerance.
+  Vec3 f;
+  Mat3 D;
+  F(on_box, f, D);
+  const double res = (f - y).norm();
+  if (res <= tolerance) return {on_box, res, o.iterations, true};
+  NewtonOutcome p = iterate(F, y, on_box, tolerance, max_iterations, 0.0);
+  p.iterations += o.iterations;
+  return p;
 }
 
 InverseResult newton_result(const NewtonOutcome& o, const Frame& region, bool global) {
   InverseResult r;
   r.iterations = o.iterations;
-  if (o.converged && in_unit_cube(o.stu, kNewtonBoxSlack)) {
-    r.point = region.to_world(clamp_to_box(o.stu, 0.0));
+  if (o.converged) {
+    r.point = region.to_world(o.stu);
     r.residual = o.residual;
     r.status = InverseStatus::Converged;
   } else {

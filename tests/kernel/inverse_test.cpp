@@ -333,3 +333,57 @@ TEST_CASE("inverse: all_preimages of a valid lattice is the one preimage", "[ker
     }
   }
 }
+
+TEST_CASE("inverse: the residual contract holds at the returned point next to a face", "[kernel][inverse]") {
+  // An affine global lattice (x -> A x + b, 2x): its polynomial is that map beyond the box too, so a y whose exact
+  // preimage is 5e-11 (in stu) outside a face is outside the deformed region by far more than the tolerance, and one
+  // 5e-11 inside has a preimage. Newton's iterates may leave the box by up to 1e-10; the point returned is on the
+  // closed box, and the contract |F(x) - y| <= 1e-12 diameter is about that point (docs/design.md §3).
+  Rng rng(405);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Frame frame = ffd::test::random_frame(rng);
+    const Vec3 centre = frame.to_world(Vec3::Constant(0.5));
+    const Mat3 A = 2.0 * ffd::test::random_rotation(rng);
+    const Vec3 b = centre - A * centre;
+    const BernsteinLattice lat = ffd::test::affine_lattice(frame, ffd::test::random_degree(rng, 1, 3), A, b);
+    const BernsteinStage stage(lat);
+    const ReferenceLattice ref(lat);
+    const double scale = coordinate_scale(lat);
+    const double tol = kResidualRel * lat.diameter() + kReferenceRel * scale;
+    std::vector<double> y;
+    std::vector<bool> inside;
+    for (int face = 0; face < 6; ++face)
+      for (const double off : {5e-11, -5e-11}) {  // outside, inside
+        Vec3 stu(ffd::test::uniform(rng, 0.2, 0.8), ffd::test::uniform(rng, 0.2, 0.8), ffd::test::uniform(rng, 0.2, 0.8));
+        stu[face / 2] = face % 2 == 0 ? -off : 1.0 + off;
+        const Vec3 yq = A * frame.to_world(stu) + b;
+        const InverseResult r = stage.inverse(yq);
+        INFO("trial " << trial << " face " << face << " offset " << off << " status " << static_cast<int>(r.status)
+                      << " residual/diam " << (ref.map(r.point) - yq).norm() / lat.diameter());
+        if (off > 0) {
+          CHECK(r.status == InverseStatus::NoPreimage);
+        } else {
+          REQUIRE(r.status == InverseStatus::Converged);
+          CHECK((ref.map(r.point) - yq).norm() <= tol);
+          CHECK(r.residual <= kResidualRel * lat.diameter());
+        }
+        for (int c = 0; c < 3; ++c) y.push_back(yq[c]);
+        inside.push_back(off < 0);
+      }
+    // The batch path: the same statuses, and the contract at every point it returns.
+    const std::size_t n = inside.size();
+    std::vector<double> out(3 * n);
+    std::vector<InverseStatus> status(n);
+    stage.inverse(y.data(), out.data(), status.data(), n);
+    for (std::size_t q = 0; q < n; ++q) {
+      const Vec3 yq(y[3 * q], y[3 * q + 1], y[3 * q + 2]);
+      INFO("trial " << trial << " point " << q << " status " << static_cast<int>(status[q]));
+      if (!inside[q]) {
+        CHECK(status[q] == InverseStatus::NoPreimage);
+      } else {
+        REQUIRE(status[q] == InverseStatus::Converged);
+        CHECK((ref.map(Vec3(out[3 * q], out[3 * q + 1], out[3 * q + 2])) - yq).norm() <= tol);
+      }
+    }
+  }
+}

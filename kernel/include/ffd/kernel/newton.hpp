@@ -47,7 +47,7 @@ struct StageLocalMap {
 
 /// Where a Newton run ended.
 struct NewtonOutcome {
-  /// The last iterate, local coordinates (within the box expanded by the clamp slack).
+  /// The last iterate, local coordinates; on the closed box [0,1]^3 when converged.
   Vec3 stu;
   /// |F(stu) - y| at that very point, world units.
   double residual;
@@ -58,12 +58,15 @@ struct NewtonOutcome {
 
 /// Damped Newton on |F(stu) - y| from stu0: each step is the Newton step, halved up to 30 times until the residual
 /// decreases (backtracking), with the iterate clamped to the box [0,1]^3 expanded by `clamp_slack`; it stops at
-/// `tolerance` (world units), after `max_iterations` steps or when no step decreases the residual.
+/// `tolerance` (world units), after `max_iterations` steps or when no step decreases the residual. A converged
+/// iterate outside the closed box (by at most the slack) is clamped onto it and its residual taken again there; if
+/// that breaks the tolerance, the iteration goes on from the clamped point on the closed box (at most
+/// `max_iterations` more steps). So `residual` is always the residual of the returned `stu`.
 NewtonOutcome damped_newton(LocalMapRef f, const Vec3& y, const Vec3& stu0, double tolerance, int max_iterations,
                             double clamp_slack = kNewtonBoxSlack);
 
-/// The result of a one-point inverse from a Newton outcome in `region`: Converged with the world point (clamped to
-/// the closed box) and the outcome's residual, or — not converged — NoPreimage for a global stage (the search covered its region) and Failed for a
+/// The result of a one-point inverse from a Newton outcome in `region`: Converged with the world point and its
+/// residual, or — not converged — NoPreimage for a global stage (the search covered its region) and Failed for a
 /// local one (a valid local stage maps its region onto itself, so a point inside it has a preimage the method
 /// missed). `iterations` is the outcome's.
 InverseResult newton_result(const NewtonOutcome& outcome, const Frame& region, bool global);

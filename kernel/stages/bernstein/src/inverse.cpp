@@ -167,7 +167,10 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
     for (int c = 0; c < 3; ++c) st.start_a[3 * r + c] = start_A_(r, c);
   }
   st.tolerance = options.tolerance_rel * lattice_.diameter();
-  st.box_slack = kBoxSlack;
+  // A lane counts as converged only inside the closed box: the core clamps its point onto the box after taking the
+  // residual, which is then the residual of the returned point only when the clamp moves nothing. Lanes that
+  // converge just outside (by up to the lanes' own clamp) take the scalar path, which takes it again on the box.
+  st.box_slack = 0.0;
   st.iterations = kLaneIterations;
   st.local = local_;
   const bernstein::NetView<double>& net = lattice_.lane_net<double>().view();
