@@ -1,9 +1,21 @@
-// Deformation stack: composition in order, chain-rule Jacobian, reverse-order inverse, combined certificate.
+// Deformation stack: composition in order, chain-rule Jacobian, reverse-order inverse, combined certificate; one
+// progress hook shared by the stages of a batch inverse or a certificate.
 #include "ffd/kernel/stack.hpp"
 
 #include <limits>
 
 namespace ffd::kernel {
+
+namespace {
+
+// Stage k of `count` reports into [k / count, (k + 1) / count] of the caller's hook (empty stays empty), so one
+// hook sees one monotone run over the whole stack. Called on the calling thread only, as the hook is.
+ProgressFn stage_share(const ProgressFn& whole, std::size_t k, std::size_t count) {
+  if (!whole) return {};
+  return [&whole, k, count](double f) { return whole((double(k) + f) / double(count)); };
+}
+
+}  // namespace
 
 std::string_view to_string(Verdict v) {
   switch (v) {
@@ -112,8 +124,10 @@ void DeformationStack::inverse(const double* in, double* out, InverseStatus* sta
   }
   if (in != out) std::copy(in, in + 3 * n, out);
   std::vector<InverseStatus> st(n, InverseStatus::Identity), tmp(n);
+  InverseOptions share = options;
   for (std::size_t i = stages_.size(); i-- > 0;) {
-    stages_[i]->inverse(out, out, tmp.data(), n, options);
+    share.progress = stage_share(options.progress, stages_.size() - 1 - i, stages_.size());
+    stages_[i]->inverse(out, out, tmp.data(), n, share);
     for (std::size_t p = 0; p < n; ++p) {
       if (st[p] == InverseStatus::NoPreimage || st[p] == InverseStatus::Failed) continue;
       if (tmp[p] == InverseStatus::NoPreimage || tmp[p] == InverseStatus::Failed) {
@@ -129,9 +143,13 @@ void DeformationStack::inverse(const double* in, double* out, InverseStatus* sta
 
 StackReport DeformationStack::certify(const CertifyOptions& options) const {
   StackReport r;
-  for (const auto& s : stages_) {
-    r.stages.push_back(s->certify(options));
+  CertifyOptions share = options;
+  for (std::size_t i = 0; i < stages_.size(); ++i) {
+    share.progress = stage_share(options.progress, i, stages_.size());
+    r.stages.push_back(stages_[i]->certify(share));
     r.verdict = worse(r.verdict, r.stages.back().verdict);
+    // A stage type that reports nothing still moves the stack's progress on.
+    if (share.progress && !share.progress(1.0)) throw Cancelled();
   }
   return r;
 }

@@ -41,14 +41,22 @@ void Stage::map(const float* in, float* out, std::size_t n) const {
 
 void Stage::inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
                     const InverseOptions& options) const {
+  // Progress counts points; the hook runs on this thread only (ProgressReporter).
+  ProgressReporter progress(options.progress, n);
+  const bool report = static_cast<bool>(options.progress);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk / 4), [&](const tbb::blocked_range<std::size_t>& r) {
+    if (report && progress.cancelled()) return;
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const InverseResult res = inverse(Vec3(in[3 * i], in[3 * i + 1], in[3 * i + 2]), options);
       const bool found = converged(res.status);
       for (int c = 0; c < 3; ++c) out[3 * i + c] = found ? res.point[c] : std::numeric_limits<double>::quiet_NaN();
       if (status) status[i] = res.status;
     }
+    if (report) progress.advance(r.size());
   });
+  progress.throw_if_cancelled();
+  progress.report(1.0);
+  progress.throw_if_cancelled();
 }
 
 }  // namespace ffd::kernel

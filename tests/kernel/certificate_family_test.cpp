@@ -8,16 +8,19 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
+#include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -289,4 +292,60 @@ TEST_CASE("certificate family: random global lattices are never valid where samp
   // Premise and target: the population is mostly decided (the remainder are lattices whose det J is too close
   // to 0 to prove positive, or whose boundary nearly touches itself).
   CHECK(decided_after_total >= 0.9 * total);
+}
+
+TEST_CASE("certificate: progress is reported on the calling thread only, monotone, to 1; false cancels",
+          "[kernel][certificate][progress]") {
+  // A twist past the near-affine rule: subdivision of det J, then the boundary embedding (docs/design.md §2).
+  const BernsteinStage stage(ffd::test::twisted_bar(180.0));
+  const ValidityReport plain = stage.certify();
+  REQUIRE(plain.verdict == Verdict::Valid);
+  REQUIRE(plain.rule.find("boundary_embedding") != std::string::npos);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<double> seen;
+  bool elsewhere = false;
+  CertifyOptions options;
+  options.progress = [&](double f) {
+    elsewhere = elsewhere || std::this_thread::get_id() != caller;
+    seen.push_back(f);
+    return true;
+  };
+  const ValidityReport rep = stage.certify(options);
+  CHECK(rep.verdict == plain.verdict);
+  CHECK(rep.rule == plain.rule);
+  CHECK(rep.boxes_examined == plain.boxes_examined);
+  CHECK(rep.patch_pairs_examined == plain.patch_pairs_examined);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 3);
+  CHECK(seen.front() >= 0.0);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+
+  // Cancelled at the first call, and once past the subdivision phase: Cancelled, and no call after the false.
+  for (const double stop : {0.0, 0.5}) {
+    int calls_after = 0;
+    bool stopped = false;
+    CertifyOptions c;
+    c.progress = [&](double f) {
+      if (stopped) ++calls_after;
+      stopped = stopped || f >= stop;
+      return !stopped;
+    };
+    CHECK_THROWS_AS(stage.certify(c), ffd::kernel::Cancelled);
+    CHECK(stopped);
+    CHECK(calls_after == 0);
+  }
+
+  // A stack shares one hook among its stages: still monotone, to 1, on the calling thread.
+  ffd::kernel::DeformationStack stack;
+  stack.push_back(std::make_unique<BernsteinStage>(ffd::test::bent_bar(90.0)));
+  stack.push_back(std::make_unique<BernsteinStage>(ffd::test::twisted_bar(180.0)));
+  seen.clear();
+  const ffd::kernel::StackReport sr = stack.certify(options);
+  CHECK(sr.verdict == Verdict::Valid);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 6);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+  CHECK(std::find_if(seen.begin(), seen.end(), [](double f) { return f >= 0.5; }) - seen.begin() >= 2);
 }

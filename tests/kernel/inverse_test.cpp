@@ -6,6 +6,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
+#include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -385,5 +387,65 @@ TEST_CASE("inverse: the residual contract holds at the returned point next to a 
         CHECK((ref.map(Vec3(out[3 * q], out[3 * q + 1], out[3 * q + 2])) - yq).norm() <= tol);
       }
     }
+  }
+}
+
+TEST_CASE("inverse: the batch inverse reports progress on the calling thread only, monotone, to 1; false cancels",
+          "[kernel][inverse][progress]") {
+  Rng rng(777);
+  const BernsteinLattice lat = valid_lattice(rng, 0);
+  const BernsteinStage stage(lat);
+  constexpr std::size_t n = 200000;  // many ranges of the batch, over every worker
+  std::vector<double> x(3 * n), y(3 * n), plain(3 * n), out(3 * n);
+  for (std::size_t p = 0; p < n; ++p) {
+    const Vec3 xp = lat.frame().to_world(stu_inside(rng));
+    for (int c = 0; c < 3; ++c) x[3 * p + c] = xp[c];
+  }
+  stage.map(x.data(), y.data(), n);
+  std::vector<InverseStatus> plain_status(n), status(n);
+  stage.inverse(y.data(), plain.data(), plain_status.data(), n);
+
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<double> seen;
+  bool elsewhere = false;
+  ffd::kernel::InverseOptions options;
+  options.progress = [&](double f) {
+    elsewhere = elsewhere || std::this_thread::get_id() != caller;
+    seen.push_back(f);
+    return true;
+  };
+  stage.inverse(y.data(), out.data(), status.data(), n, options);
+  CHECK(out == plain);  // the hook changes nothing
+  CHECK(status == plain_status);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 2);
+  CHECK(seen.front() >= 0.0);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+
+  // Through a stack of two stages (one hook, shared): the same.
+  ffd::kernel::DeformationStack stack;
+  stack.push_back(std::make_unique<BernsteinStage>(lat));
+  stack.push_back(std::make_unique<BernsteinStage>(valid_lattice(rng, 1)));
+  seen.clear();
+  stack.inverse(y.data(), out.data(), status.data(), n, options);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 3);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+
+  // Cancelled at the first call: Cancelled, and the hook is not called again.
+  for (int stages = 1; stages <= 2; ++stages) {
+    int calls = 0;
+    ffd::kernel::InverseOptions c;
+    c.progress = [&](double) {
+      ++calls;
+      return false;
+    };
+    if (stages == 1)
+      CHECK_THROWS_AS(stage.inverse(y.data(), out.data(), status.data(), n, c), ffd::kernel::Cancelled);
+    else
+      CHECK_THROWS_AS(stack.inverse(y.data(), out.data(), status.data(), n, c), ffd::kernel::Cancelled);
+    CHECK(calls == 1);
   }
 }

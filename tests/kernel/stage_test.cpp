@@ -8,8 +8,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <thread>
 #include <vector>
 
 using ffd::kernel::CertifyOptions;
@@ -237,4 +239,42 @@ TEST_CASE("generic Newton: a twist round-trips to the residual contract and has 
     CHECK(nan.status == InverseStatus::Failed);
     CHECK(std::isnan(nan.point[0]));
   }
+}
+
+TEST_CASE("stage defaults: the batch inverse reports progress on the calling thread, monotone, to 1; false cancels",
+          "[kernel][stage][progress]") {
+  const TwistStage st(0.5);
+  const Frame box = st.region();
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> inside(0.01, 0.99);
+  const std::size_t n = 50000;
+  std::vector<double> y(3 * n), plain(3 * n), out(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 yi = st.map(box.to_world(Vec3(inside(rng), inside(rng), inside(rng))));
+    for (int c = 0; c < 3; ++c) y[3 * i + c] = yi[c];
+  }
+  st.inverse(y.data(), plain.data(), nullptr, n);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<double> seen;
+  bool elsewhere = false;
+  InverseOptions options;
+  options.progress = [&](double f) {
+    elsewhere = elsewhere || std::this_thread::get_id() != caller;
+    seen.push_back(f);
+    return true;
+  };
+  st.inverse(y.data(), out.data(), nullptr, n, options);
+  CHECK(out == plain);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 2);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+  int calls = 0;
+  InverseOptions cancel;
+  cancel.progress = [&](double) {
+    ++calls;
+    return false;
+  };
+  CHECK_THROWS_AS(st.inverse(y.data(), out.data(), nullptr, n, cancel), ffd::kernel::Cancelled);
+  CHECK(calls == 1);
 }

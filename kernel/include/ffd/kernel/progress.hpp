@@ -38,14 +38,16 @@ class ProgressReporter {
   /// Adds k units of work done. Thread-safe.
   void advance(std::size_t k) {
     const std::size_t done = done_.fetch_add(k, std::memory_order_relaxed) + k;
-    if (fn_ && std::this_thread::get_id() == caller_) {
+    if (fn_ && !cancelled() && std::this_thread::get_id() == caller_) {
       const double f = offset_ + span_ * std::min(1.0, double(done) / double(total_));
       if (!fn_(f)) cancelled_.store(true, std::memory_order_relaxed);
     }
   }
-  /// Reports an exact fraction from the calling thread (between phases); ignored on other threads.
+  /// Reports an exact fraction from the calling thread (between phases); ignored on other threads. Once the hook
+  /// asked to cancel it is not called again.
   void report(double fraction) {
-    if (fn_ && std::this_thread::get_id() == caller_ && !fn_(fraction)) cancelled_.store(true, std::memory_order_relaxed);
+    if (fn_ && !cancelled() && std::this_thread::get_id() == caller_ && !fn_(fraction))
+      cancelled_.store(true, std::memory_order_relaxed);
   }
   /// True once the hook asked to cancel. Thread-safe; workers poll it to stop early.
   bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }

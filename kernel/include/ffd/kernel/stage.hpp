@@ -5,6 +5,7 @@
 // Coordinates: a stage maps its input space ("world" of that stage) to its output space, model units.
 #pragma once
 
+#include "ffd/kernel/progress.hpp"
 #include "ffd/kernel/types.hpp"
 
 #include <memory>
@@ -44,6 +45,10 @@ struct CertifyOptions {
   bool boundary_embedding = true;
   /// Budget of the boundary-embedding rule: sub-patch pairs examined before `undecided`.
   long max_patch_pairs = 1'000'000;
+  /// Progress and cancellation (progress.hpp): called on the thread that called certify, with the fraction of the
+  /// work done (or of a budget, when that is further), monotone, 1 at the end; returning false makes certify throw
+  /// Cancelled. Empty: none. A stack's certify shares it among its stages.
+  ProgressFn progress;
 };
 
 /// The report of a check (docs/design.md §2): data, not prose.
@@ -90,6 +95,10 @@ struct InverseOptions {
   int max_newton_iterations = 40;
   /// Fall back to Bézier subdivision when Newton fails.
   bool subdivision_fallback = true;
+  /// Progress and cancellation of the batch inverses (progress.hpp): called on the thread that called the batch
+  /// inverse, never on a TBB worker, with the fraction of points done, monotone, 1 at the end; returning false
+  /// makes it throw Cancelled (the output is then unspecified). The one-point inverse ignores it. Empty: none.
+  ProgressFn progress;
 };
 
 struct InverseResult {

@@ -66,33 +66,47 @@ class Embedding {
     const auto t0 = std::chrono::steady_clock::now();
     EmbeddingResult res;
     for (int f = 0; f < 6; ++f) make_root(f);
-    std::vector<std::pair<int, int>> work;
+    // Each pair carries its share of the whole work (progress only): the 21 face pairs share 1, a split pair's
+    // share goes to its children in equal parts.
+    struct Work {
+      int a, b;
+      double share;
+    };
+    std::vector<Work> work;
     for (int f = 0; f < 6; ++f)
-      for (int g = f; g < 6; ++g) work.emplace_back(f, g);
+      for (int g = f; g < 6; ++g) work.push_back({f, g, 1.0 / 21.0});
+    double settled = 0.0;
     long pairs = 0;
     int searches = 0;
     bool budget = false, depth_hit = false;
     while (!work.empty()) {
-      const auto [a, b] = work.back();
+      const auto [a, b, share] = work.back();
       work.pop_back();
       if (++pairs > opt_.max_pairs) {
         budget = true;
         break;
       }
+      if (opt_.progress && pairs % 256 == 0)
+        opt_.progress(std::max(settled, double(pairs) / double(std::max(1L, opt_.max_pairs))));
       if (a == b) {
-        if (locally_injective(a, a)) continue;
+        if (locally_injective(a, a)) {
+          settled += share;
+          continue;
+        }
         if (!ensure_children(a)) {
           depth_hit = true;
           break;
         }
         const int c0 = nodes_[a].child[0], c1 = nodes_[a].child[1];
-        work.emplace_back(c0, c1);
-        work.emplace_back(c1, c1);
-        work.emplace_back(c0, c0);
+        work.push_back({c0, c1, share / 3.0});
+        work.push_back({c1, c1, share / 3.0});
+        work.push_back({c0, c0, share / 3.0});
         continue;
       }
-      if (separated(a, b)) continue;
-      if (locally_injective(a, b)) continue;
+      if (separated(a, b) || locally_injective(a, b)) {
+        settled += share;
+        continue;
+      }
       const Patch& A = nodes_[a];
       const Patch& B = nodes_[b];
       if (searches < opt_.max_witness_searches && A.size <= kWitnessPatchRel * diam_ &&
@@ -110,8 +124,8 @@ class Embedding {
         depth_hit = true;
         break;
       }
-      work.emplace_back(nodes_[split].child[0], other);
-      work.emplace_back(nodes_[split].child[1], other);
+      work.push_back({nodes_[split].child[0], other, share / 2.0});
+      work.push_back({nodes_[split].child[1], other, share / 2.0});
     }
     if (budget || depth_hit) {
       res.verdict = EmbeddingVerdict::Undecided;

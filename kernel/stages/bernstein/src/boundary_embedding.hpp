@@ -16,6 +16,7 @@
 
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
+#include <functional>
 #include <string>
 
 namespace ffd::kernel::detail {
@@ -29,6 +30,9 @@ struct EmbeddingOptions {
   int max_depth = 30;
   /// Gauss-Newton witness searches before giving up on finding a collision.
   int max_witness_searches = 4000;
+  /// Progress: called on the calling thread every 256 pairs with the larger of the share of the work settled and
+  /// the fraction of max_pairs spent; it may throw (Cancelled) to stop. Empty: none.
+  std::function<void(double)> progress;
 };
 
 struct EmbeddingResult {

@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -28,6 +29,32 @@ namespace ffd::kernel {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Shares of the whole certificate's progress (CertifyOptions::progress): det J > 0, the near-affine rule, the
+// boundary embedding, the witness search. A certificate that stops early jumps to 1.
+constexpr double kDetShare = 0.3, kNearAffineEnd = 0.4, kEmbeddingShare = 0.5, kWitnessStart = 0.9;
+
+// Progress of one certificate through its phases, through ProgressReporter on the thread that called certify (the
+// certificate runs on it; nothing here is called from a TBB worker). Each phase maps its own fraction of work into
+// its share [offset, offset + span]; values never decrease; Cancelled is thrown as soon as the hook asks.
+class Phases {
+ public:
+  explicit Phases(const ProgressFn& fn) : reporter_(fn, 1), active_(static_cast<bool>(fn)) {}
+  bool active() const { return active_; }
+  void at(double offset, double span, double fraction) {
+    if (!active_) return;
+    const double f = std::min(1.0, offset + span * std::clamp(fraction, 0.0, 1.0));
+    if (f <= last_) return;
+    last_ = f;
+    reporter_.report(f);
+    reporter_.throw_if_cancelled();
+  }
+
+ private:
+  ProgressReporter reporter_;
+  bool active_;
+  double last_ = -1.0;
+};
 
 struct DetBox {
   BernsteinPoly3 det, abs;
@@ -47,8 +74,9 @@ int split_direction(const Degree& d, const Vec3& lo, const Vec3& hi, int depth) 
   return best < 0 ? depth % 3 : best;
 }
 
-// Certifies det J > 0; fills the det-related fields of the report.
-void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityReport& rep) {
+// Certifies det J > 0; fills the det-related fields of the report. Progress: the larger of the volume (in stu) of
+// the sub-boxes decided and the fraction of the box budget spent.
+void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityReport& rep, Phases& phases) {
   BernsteinPoly3 abs;
   BernsteinPoly3 det = L.det_jacobian_polynomial(&abs);
   const double base = L.det_rounding_factor();
@@ -61,6 +89,12 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
   double lower = std::numeric_limits<double>::infinity();
   bool undecided = false;
   long boxes = 0;
+  double decided = 0.0;  // volume of the sub-boxes decided (progress only)
+  auto decide = [&](const DetBox& b) {
+    if (!phases.active()) return;
+    decided += (b.hi - b.lo).prod();
+    phases.at(0.0, kDetShare, std::max(decided, double(boxes) / double(std::max(1L, opt.max_boxes))));
+  };
   while (!stack.empty()) {
     DetBox b = std::move(stack.back());
     stack.pop_back();
@@ -76,6 +110,7 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
     }
     if (minc - err > 0.0) {
       lower = std::min(lower, minc - err);
+      decide(b);
       continue;
     }
     // Look for a corner with det J <= 0 (within rounding): a fold.
@@ -101,12 +136,14 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
         }
       if (!dup) rep.folds.push_back({x, worst});
       if (static_cast<int>(rep.folds.size()) >= opt.max_folds) break;
+      decide(b);
       continue;
     }
     if (b.depth >= opt.max_depth || boxes >= opt.max_boxes) {
       undecided = true;
       lower = std::min(lower, minc - err);
       if (boxes >= opt.max_boxes) break;
+      decide(b);
       continue;
     }
     const int dir = split_direction(d, b.lo, b.hi, b.depth);
@@ -223,14 +260,15 @@ double near_affine_bound(const std::array<BernsteinPoly3, 9>& E0, int max_depth,
   return worst;
 }
 
-}  // namespace
-
-ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
+// The certificate proper; the caller reports the end.
+ValidityReport certify_stage(const BernsteinStage& stage, const CertifyOptions& options, Phases& phases) {
+  const BernsteinLattice& lattice = stage.lattice();
+  const bool local = !stage.is_global();
   ValidityReport rep;
-  certify_det(lattice_, options, rep);
+  certify_det(lattice, options, rep, phases);
   if (!rep.jacobian_positive) return rep;
 
-  if (local_) {
+  if (local) {
     rep.injective = true;
     rep.verdict = Verdict::Valid;
     rep.rule += "+rest_boundary";
@@ -240,13 +278,14 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
   // Global lattice: near-affine rule.
   Mat3 A;
   Vec3 b;
-  lattice_.affine_part(A, b);
+  lattice.affine_part(A, b);
   bool proven = false;
   double k = std::numeric_limits<double>::infinity();
   if (std::abs(A.determinant()) > 0.0 && A.allFinite()) {
-    const Mat3 B = lattice_.frame().inverse_axes() * A.inverse();
-    k = near_affine_bound(near_affine_entries(lattice_, B), std::min(options.max_depth, 15), 4096, proven);
+    const Mat3 B = lattice.frame().inverse_axes() * A.inverse();
+    k = near_affine_bound(near_affine_entries(lattice, B), std::min(options.max_depth, 15), 4096, proven);
   }
+  phases.at(kDetShare, kNearAffineEnd - kDetShare, 1.0);
   if (proven) {
     rep.injective = true;
     rep.verdict = Verdict::Valid;
@@ -260,9 +299,10 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
   // The boundary embedding: proves injectivity for large bends and twists, or finds a boundary collision.
   detail::EmbeddingOptions eo;
   eo.max_pairs = options.max_patch_pairs;
+  if (phases.active()) eo.progress = [&phases](double f) { phases.at(kNearAffineEnd, kEmbeddingShare, f); };
   detail::EmbeddingResult emb;
   emb.detail = "boundary embedding not tried";
-  if (options.boundary_embedding) emb = detail::certify_boundary_embedding(lattice_, eo);
+  if (options.boundary_embedding) emb = detail::certify_boundary_embedding(lattice, eo);
   rep.patches_examined = emb.patches;
   rep.patch_pairs_examined = emb.pairs_examined;
   rep.injectivity_seconds = emb.seconds;
@@ -279,13 +319,13 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
     return rep;
   }
   if (emb.verdict == detail::EmbeddingVerdict::Collision) {
-    const Vec3 a = lattice_.frame().to_world(emb.witness_a), b = lattice_.frame().to_world(emb.witness_b);
+    const Vec3 a = lattice.frame().to_world(emb.witness_a), b = lattice.frame().to_world(emb.witness_b);
     rep.verdict = Verdict::NotInjective;
     rep.injective = false;
     rep.rule += "+boundary_embedding";
     rep.injectivity_witness = std::make_pair(a, b);
     std::ostringstream os;
-    os << "two boundary points map to the same image (" << lattice_.map_local(emb.witness_a).transpose() << "; "
+    os << "two boundary points map to the same image (" << lattice.map_local(emb.witness_a).transpose() << "; "
        << cost() << ")";
     rep.detail = os.str();
     return rep;
@@ -293,16 +333,18 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
 
   // Look for a witness of non-injectivity: two preimages of one image of a boundary sample.
   const int ns = std::max(2, options.witness_samples);
+  const double samples = 6.0 * (ns + 1) * (ns + 1);
   for (int face = 0; face < 6; ++face)
     for (int a = 0; a <= ns; ++a)
       for (int c = 0; c <= ns; ++c) {
+        phases.at(kWitnessStart, 1.0 - kWitnessStart, ((face * (ns + 1) + a) * (ns + 1) + c) / samples);
         Vec3 stu;
         const int dir = face / 2;
         stu[dir] = face % 2;
         stu[(dir + 1) % 3] = double(a) / ns;
         stu[(dir + 2) % 3] = double(c) / ns;
-        const Vec3 y = lattice_.map_local(stu);
-        const std::vector<Vec3> pre = all_preimages(y);
+        const Vec3 y = lattice.map_local(stu);
+        const std::vector<Vec3> pre = stage.all_preimages(y);
         if (pre.size() >= 2) {
           rep.verdict = Verdict::NotInjective;
           rep.injective = false;
@@ -321,6 +363,15 @@ ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
                "bound ||J A^-1 - I|| < 1 does not hold, " +
                (options.boundary_embedding ? emb.detail + " (" + cost() + ")" : emb.detail) +
                ", and no two preimages were found";
+  return rep;
+}
+
+}  // namespace
+
+ValidityReport BernsteinStage::certify(const CertifyOptions& options) const {
+  Phases phases(options.progress);
+  ValidityReport rep = certify_stage(*this, options, phases);
+  phases.at(0.0, 1.0, 1.0);
   return rep;
 }
 

@@ -175,12 +175,17 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
   st.local = local_;
   const bernstein::NetView<double>& net = lattice_.lane_net<double>().view();
   const std::size_t ranges = (n + kRange - 1) / kRange;
+  // Progress counts points; the hook runs on this thread only (ProgressReporter), and a cancel skips the ranges
+  // not yet started.
+  ProgressReporter progress(options.progress, n);
+  const bool report = static_cast<bool>(options.progress);
   // Called from TBB workers: the stage is read-only; each range writes its own points (in and out may alias, so a
   // range's results go through a buffer until the fallback has read its inputs).
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ranges, 1), [&](const tbb::blocked_range<std::size_t>& r) {
     double x[3 * kRange];
     bernstein::NewtonLane flag[kRange];
     for (std::size_t g = r.begin(); g < r.end(); ++g) {
+      if (report && progress.cancelled()) return;
       const std::size_t first = g * kRange;
       const std::size_t count = std::min(kRange, n - first);
       bernstein::newton_world(net, st, in + 3 * first, count, x, flag);
@@ -201,8 +206,12 @@ void BernsteinStage::inverse(const double* in, double* out, InverseStatus* statu
         if (status) status[p] = s;
       }
       std::copy(x, x + 3 * count, out + 3 * first);
+      if (report) progress.advance(count);
     }
   });
+  progress.throw_if_cancelled();
+  progress.report(1.0);
+  progress.throw_if_cancelled();
 }
 
 }  // namespace ffd::kernel
