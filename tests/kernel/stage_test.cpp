@@ -192,8 +192,8 @@ TEST_CASE("generic Newton: a twist round-trips to the residual contract and has 
       const Vec3 yi = st.map(x[i]);
       for (int c = 0; c < 3; ++c) y[3 * i + c] = yi[c];
       const InverseResult r = st.inverse(yi, {});
-      // The contract (docs/design.md §3), and the point: det J = 1 and |J^-1| <= 1 + 2.3 rate, so the error is at most
-      // a few residuals.
+      // The contract (docs/design.md §3), and the point: |J^-1| <= 1 + sqrt(2) rate on the box, so the error is at
+      // most a few residuals.
       const bool ok = r.status == InverseStatus::Converged && (st.map(r.point) - yi).norm() <= 1e-12 * diam &&
                       std::abs(r.residual - (st.map(r.point) - yi).norm()) <= 1e-15 * diam &&
                       (r.point - x[i]).norm() <= 1e-10 * diam;
