@@ -149,7 +149,9 @@ void run_inverse(const PointsArgs& a) {
   const std::size_t n = static_cast<std::size_t>(pts.rows());
   kernel::PointsN3<double> out(pts.rows(), 3);
   std::vector<kernel::InverseStatus> status(n);
-  stack.inverse(pts.data(), out.data(), status.data(), n);
+  kernel::InverseOptions options;
+  options.progress = terminal_progress("ffd inverse");
+  stack.inverse(pts.data(), out.data(), status.data(), n, options);
   std::vector<bool> ok(n);
   std::size_t no_preimage = 0, failed = 0;
   for (std::size_t i = 0; i < n; ++i) {
