@@ -6,6 +6,7 @@
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
 
+#include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <catch2/catch.hpp>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -331,5 +333,119 @@ TEST_CASE("inverse: all_preimages of a valid lattice is the one preimage", "[ker
       REQUIRE(pre.size() == 1);
       REQUIRE((pre[0] - x).norm() <= kPointRel * lat.diameter());
     }
+  }
+}
+
+TEST_CASE("inverse: the residual contract holds at the returned point next to a face", "[kernel][inverse]") {
+  // An affine global lattice (x -> A x + b, 2x): its polynomial is that map beyond the box too, so a y whose exact
+  // preimage is 5e-11 (in stu) outside a face is outside the deformed region by far more than the tolerance, and one
+  // 5e-11 inside has a preimage. Newton's iterates may leave the box by up to 1e-10; the point returned is on the
+  // closed box, and the contract |F(x) - y| <= 1e-12 diameter is about that point (docs/design.md §3).
+  Rng rng(405);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Frame frame = ffd::test::random_frame(rng);
+    const Vec3 centre = frame.to_world(Vec3::Constant(0.5));
+    const Mat3 A = 2.0 * ffd::test::random_rotation(rng);
+    const Vec3 b = centre - A * centre;
+    const BernsteinLattice lat = ffd::test::affine_lattice(frame, ffd::test::random_degree(rng, 1, 3), A, b);
+    const BernsteinStage stage(lat);
+    const ReferenceLattice ref(lat);
+    const double scale = coordinate_scale(lat);
+    const double tol = kResidualRel * lat.diameter() + kReferenceRel * scale;
+    std::vector<double> y;
+    std::vector<bool> inside;
+    for (int face = 0; face < 6; ++face)
+      for (const double off : {5e-11, -5e-11}) {  // outside, inside
+        Vec3 stu(ffd::test::uniform(rng, 0.2, 0.8), ffd::test::uniform(rng, 0.2, 0.8), ffd::test::uniform(rng, 0.2, 0.8));
+        stu[face / 2] = face % 2 == 0 ? -off : 1.0 + off;
+        const Vec3 yq = A * frame.to_world(stu) + b;
+        const InverseResult r = stage.inverse(yq);
+        INFO("trial " << trial << " face " << face << " offset " << off << " status " << static_cast<int>(r.status)
+                      << " residual/diam " << (ref.map(r.point) - yq).norm() / lat.diameter());
+        if (off > 0) {
+          CHECK(r.status == InverseStatus::NoPreimage);
+        } else {
+          REQUIRE(r.status == InverseStatus::Converged);
+          CHECK((ref.map(r.point) - yq).norm() <= tol);
+          CHECK(r.residual <= kResidualRel * lat.diameter());
+        }
+        for (int c = 0; c < 3; ++c) y.push_back(yq[c]);
+        inside.push_back(off < 0);
+      }
+    // The batch path: the same statuses, and the contract at every point it returns.
+    const std::size_t n = inside.size();
+    std::vector<double> out(3 * n);
+    std::vector<InverseStatus> status(n);
+    stage.inverse(y.data(), out.data(), status.data(), n);
+    for (std::size_t q = 0; q < n; ++q) {
+      const Vec3 yq(y[3 * q], y[3 * q + 1], y[3 * q + 2]);
+      INFO("trial " << trial << " point " << q << " status " << static_cast<int>(status[q]));
+      if (!inside[q]) {
+        CHECK(status[q] == InverseStatus::NoPreimage);
+      } else {
+        REQUIRE(status[q] == InverseStatus::Converged);
+        CHECK((ref.map(Vec3(out[3 * q], out[3 * q + 1], out[3 * q + 2])) - yq).norm() <= tol);
+      }
+    }
+  }
+}
+
+TEST_CASE("inverse: the batch inverse reports progress on the calling thread only, monotone, to 1; false cancels",
+          "[kernel][inverse][progress]") {
+  Rng rng(777);
+  const BernsteinLattice lat = valid_lattice(rng, 0);
+  const BernsteinStage stage(lat);
+  constexpr std::size_t n = 200000;  // many ranges of the batch, over every worker
+  std::vector<double> x(3 * n), y(3 * n), plain(3 * n), out(3 * n);
+  for (std::size_t p = 0; p < n; ++p) {
+    const Vec3 xp = lat.frame().to_world(stu_inside(rng));
+    for (int c = 0; c < 3; ++c) x[3 * p + c] = xp[c];
+  }
+  stage.map(x.data(), y.data(), n);
+  std::vector<InverseStatus> plain_status(n), status(n);
+  stage.inverse(y.data(), plain.data(), plain_status.data(), n);
+
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<double> seen;
+  bool elsewhere = false;
+  ffd::kernel::InverseOptions options;
+  options.progress = [&](double f) {
+    elsewhere = elsewhere || std::this_thread::get_id() != caller;
+    seen.push_back(f);
+    return true;
+  };
+  stage.inverse(y.data(), out.data(), status.data(), n, options);
+  CHECK(out == plain);  // the hook changes nothing
+  CHECK(status == plain_status);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 2);
+  CHECK(seen.front() >= 0.0);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+
+  // Through a stack of two stages (one hook, shared): the same.
+  ffd::kernel::DeformationStack stack;
+  stack.push_back(std::make_unique<BernsteinStage>(lat));
+  stack.push_back(std::make_unique<BernsteinStage>(valid_lattice(rng, 1)));
+  seen.clear();
+  stack.inverse(y.data(), out.data(), status.data(), n, options);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(seen.size() >= 3);
+  CHECK(std::is_sorted(seen.begin(), seen.end()));
+  CHECK(seen.back() == 1.0);
+
+  // Cancelled at the first call: Cancelled, and the hook is not called again.
+  for (int stages = 1; stages <= 2; ++stages) {
+    int calls = 0;
+    ffd::kernel::InverseOptions c;
+    c.progress = [&](double) {
+      ++calls;
+      return false;
+    };
+    if (stages == 1)
+      CHECK_THROWS_AS(stage.inverse(y.data(), out.data(), status.data(), n, c), ffd::kernel::Cancelled);
+    else
+      CHECK_THROWS_AS(stack.inverse(y.data(), out.data(), status.data(), n, c), ffd::kernel::Cancelled);
+    CHECK(calls == 1);
   }
 }
