@@ -16,7 +16,10 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <vector>
+
 
 using ffd::kernel::BernsteinLattice;
 using ffd::kernel::BernsteinStage;
@@ -339,4 +342,68 @@ TEST_CASE("mesh_mass: density scales mass and inertia; bad options throw", "[sol
   cancel.progress = [](double) { return false; };
   CHECK_THROWS_AS(mesh_mass_properties(ffd::solids::sphere_mesh({0, 0, 0}, 1, 5), DeformationStack{}, cancel),
                   ffd::solids::Cancelled);
+}
+
+namespace {
+
+// The bits of a result: volume, centroid, the six distinct inertia entries, the error estimate.
+std::vector<double> result_bits(const ffd::solids::MeshMassReport& rep) {
+  const MassProperties& p = rep.properties;
+  return {p.volume,        p.centroid.x(),   p.centroid.y(),   p.centroid.z(),   p.inertia(0, 0),
+          p.inertia(1, 1), p.inertia(2, 2),  p.inertia(0, 1),  p.inertia(0, 2),  p.inertia(1, 2),
+          p.error_estimate};
+}
+
+void check_pinned(const ffd::solids::MeshMassReport& rep, const std::vector<double>& pinned) {
+  const std::vector<double> got = result_bits(rep);
+  REQUIRE(got.size() == pinned.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%a", got[i]);
+    INFO("value " << i << " = " << buf);
+    CHECK(got[i] == pinned[i]);
+  }
+}
+
+}  // namespace
+
+// Regression pins: the exact doubles these solids gave when the mass code was one file (a refactoring must keep
+// every bit; the closed-form tests above only bound the error).
+TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids][mesh_mass][pinned]") {
+  SECTION("exact path: a box crossing the faces of a local tricubic lattice") {
+    ffd::test::Rng rng(7771);
+    const Frame frame = Frame::axis_aligned(Vec3(-0.6, -0.5, -0.7), Vec3(0.8, 0.9, 0.6));
+    const auto lat = ffd::test::displaced_lattice(rng, frame, {3, 2, 3}, 0.3, ffd::test::uniform_layers(1));
+    const auto rep = mesh_mass_properties(ffd::solids::box_mesh({-1.0, -0.2, -1.1}, {0.3, 1.4, 0.2}, 2),
+                                          one_stage(lat), MassOptions{});
+    REQUIRE(rep.exact);
+    check_pinned(rep, {0x1.58e403eefc5cp+1, -0x1.68851ef32f28dp-2, 0x1.33fd1c86d42efp-1, -0x1.cd172227314ep-2,
+                          0x1.e8ed93e8dead6p-1, 0x1.84115b0fc469ap-1, 0x1.e711f92aaf438p-1, -0x1.10727012f5fd4p-9,
+                          0x1.83ade5b95ae46p-11, -0x1.772b34bd83807p-13, 0x1.0275c88a1e20cp-48});
+  }
+  SECTION("exact path, degree-adaptive rules: a sphere inside a rotated local tricubic lattice") {
+    ffd::test::Rng rng(4242);
+    const Frame frame = centred_frame(Vec3(0.1, 0.0, 0.0), 3.0, ffd::test::random_rotation(rng));
+    const auto stack = one_stage(ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.4, ffd::test::uniform_layers(1)));
+    // 320 triangles: one TBB chunk, so the summation order (and every bit) is fixed.
+    const auto rep = mesh_mass_properties(ffd::solids::sphere_mesh(Vec3(0.2, -0.1, 0.1), 1.2, 2), stack, MassOptions{});
+    REQUIRE(rep.exact);
+    check_pinned(rep, {0x1.c1d9e934fae3bp+2, 0x1.a91e47918b6eap-3, -0x1.625b74a4b24b8p-4, 0x1.208e79dd12cf2p-3,
+                          0x1.00892c11efadap+2, 0x1.f988940becee3p+1, 0x1.fa59e92b66466p+1, 0x1.478f2e2bded39p-8,
+                          0x1.32b7d6b4a2b08p-6, 0x1.2478e7b4ebf89p-6, 0x1.8ceb434cf4d03p-48});
+  }
+  SECTION("adaptive path: two global trilinear stages") {
+    ffd::test::Rng rng(31337);
+    const Frame f1 = centred_frame(Vec3(0, 0, 0), 6.0, ffd::test::random_rotation(rng));
+    const Frame f2 = centred_frame(Vec3(0.1, 0.1, 0), 8.0, ffd::test::random_rotation(rng));
+    DeformationStack stack;
+    stack.push_back(std::make_unique<BernsteinStage>(ffd::test::random_global_lattice(rng, f1, {1, 1, 1}, 0.15)));
+    stack.push_back(std::make_unique<BernsteinStage>(ffd::test::random_global_lattice(rng, f2, {1, 1, 1}, 0.15)));
+    const auto rep = mesh_mass_properties(ffd::solids::box_mesh({-1.0, -1.1, -0.9}, {1.1, 0.9, 1.0}, 1), stack,
+                                          MassOptions{});
+    REQUIRE_FALSE(rep.exact);
+    check_pinned(rep, {0x1.05a0e40be82b2p+3, 0x1.44f2a19468402p-2, 0x1.911d59af85fap-4, -0x1.54b37fac16708p-4,
+                          0x1.64067c56bc286p+2, 0x1.5d484ba0b17dp+2, 0x1.686cfd44c099ep+2, -0x1.af541c307e3dcp-3,
+                          -0x1.7fc1e78823a99p-6, -0x1.4cfbdffde87c8p-4, 0x1.97fdda05ccc85p-48});
+  }
 }
