@@ -367,8 +367,10 @@ void check_pinned(const ffd::solids::MeshMassReport& rep, const std::vector<doub
 
 }  // namespace
 
-// Regression pins: the exact doubles these solids gave when the mass code was one file (a refactoring must keep
-// every bit; the closed-form tests above only bound the error).
+// Regression pins: the exact doubles of these solids (a refactoring must keep every bit; the closed-form tests above
+// only bound the error). Set when the mass code was one file; the exact path's values moved in the last bits (below
+// 1e-17 absolute, under one ulp of the inertia's scale) when it took the stage's own control net instead of
+// interpolating the map at Chebyshev nodes, whose rounding those bits were. The adaptive path's did not move.
 TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids][mesh_mass][pinned]") {
   SECTION("exact path: a box crossing the faces of a local tricubic lattice") {
     ffd::test::Rng rng(7771);
@@ -378,8 +380,8 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
                                           one_stage(lat), MassOptions{});
     REQUIRE(rep.exact);
     check_pinned(rep, {0x1.58e403eefc5cp+1, -0x1.68851ef32f28dp-2, 0x1.33fd1c86d42efp-1, -0x1.cd172227314ep-2,
-                          0x1.e8ed93e8dead6p-1, 0x1.84115b0fc469ap-1, 0x1.e711f92aaf438p-1, -0x1.10727012f5fd4p-9,
-                          0x1.83ade5b95ae46p-11, -0x1.772b34bd83807p-13, 0x1.0275c88a1e20cp-48});
+                          0x1.e8ed93e8dead6p-1, 0x1.84115b0fc469ap-1, 0x1.e711f92aaf438p-1, -0x1.10727012f5fcp-9,
+                          0x1.83ade5b95adfcp-11, -0x1.772b34bd83686p-13, 0x1.0275c88a1e20cp-48});
   }
   SECTION("exact path, degree-adaptive rules: a sphere inside a rotated local tricubic lattice") {
     ffd::test::Rng rng(4242);
@@ -388,9 +390,9 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
     // 320 triangles: one TBB chunk, so the summation order (and every bit) is fixed.
     const auto rep = mesh_mass_properties(ffd::solids::sphere_mesh(Vec3(0.2, -0.1, 0.1), 1.2, 2), stack, MassOptions{});
     REQUIRE(rep.exact);
-    check_pinned(rep, {0x1.c1d9e934fae3bp+2, 0x1.a91e47918b6eap-3, -0x1.625b74a4b24b8p-4, 0x1.208e79dd12cf2p-3,
-                          0x1.00892c11efadap+2, 0x1.f988940becee3p+1, 0x1.fa59e92b66466p+1, 0x1.478f2e2bded39p-8,
-                          0x1.32b7d6b4a2b08p-6, 0x1.2478e7b4ebf89p-6, 0x1.8ceb434cf4d03p-48});
+    check_pinned(rep, {0x1.c1d9e934fae3bp+2, 0x1.a91e47918b6e9p-3, -0x1.625b74a4b24bap-4, 0x1.208e79dd12cf3p-3,
+                          0x1.00892c11efadap+2, 0x1.f988940becee1p+1, 0x1.fa59e92b66464p+1, 0x1.478f2e2bded17p-8,
+                          0x1.32b7d6b4a2b2ep-6, 0x1.2478e7b4ebf74p-6, 0x1.8ceb434cf4cffp-48});
   }
   SECTION("adaptive path: two global trilinear stages") {
     ffd::test::Rng rng(31337);
@@ -405,5 +407,61 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
     check_pinned(rep, {0x1.05a0e40be82b2p+3, 0x1.44f2a19468402p-2, 0x1.911d59af85fap-4, -0x1.54b37fac16708p-4,
                           0x1.64067c56bc286p+2, 0x1.5d484ba0b17dp+2, 0x1.686cfd44c099ep+2, -0x1.af541c307e3dcp-3,
                           -0x1.7fc1e78823a99p-6, -0x1.4cfbdffde87c8p-4, 0x1.97fdda05ccc85p-48});
+  }
+}
+
+namespace {
+
+// A Bernstein stage that does not hand over its control net (as a stage type without one): the exact path then
+// recovers the net from the map.
+class NetlessStage final : public ffd::kernel::Stage {
+ public:
+  explicit NetlessStage(const BernsteinLattice& l) : s_(l) {}
+  std::string_view type() const override { return s_.type(); }
+  const std::string& name() const override { return s_.name(); }
+  Vec3 map(const Vec3& x) const override { return s_.map(x); }
+  void map(const double* in, double* out, std::size_t n) const override { s_.map(in, out, n); }
+  Mat3 jacobian(const Vec3& x) const override { return s_.jacobian(x); }
+  ffd::kernel::InverseResult inverse(const Vec3& y, const ffd::kernel::InverseOptions& o = {}) const override {
+    return s_.inverse(y, o);
+  }
+  std::vector<Vec3> all_preimages(const Vec3& y, const ffd::kernel::InverseOptions& o = {}) const override {
+    return s_.all_preimages(y, o);
+  }
+  ffd::kernel::ValidityReport certify(const ffd::kernel::CertifyOptions& o = {}) const override { return s_.certify(o); }
+  bool is_global() const override { return s_.is_global(); }
+  Frame region() const override { return s_.region(); }
+  double lipschitz_bound() const override { return s_.lipschitz_bound(); }
+  std::optional<ffd::kernel::PolynomialPiece> polynomial_piece() const override {
+    auto piece = s_.polynomial_piece();
+    piece->net.clear();
+    return piece;
+  }
+  std::unique_ptr<ffd::kernel::Stage> clone() const override { return std::make_unique<NetlessStage>(*this); }
+
+ private:
+  BernsteinStage s_;
+};
+
+}  // namespace
+
+TEST_CASE("mesh_mass: the stage's own control net and the net recovered from its map agree",
+          "[solids][mesh_mass]") {
+  ffd::test::Rng rng(4242);
+  const Frame frame = centred_frame(Vec3(0.1, 0.0, 0.0), 3.0, ffd::test::random_rotation(rng));
+  const auto lat = ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.4, ffd::test::uniform_layers(1));
+  REQUIRE(BernsteinStage(lat).polynomial_piece()->net == lat.control_points());
+  DeformationStack netless;
+  netless.push_back(std::make_unique<NetlessStage>(lat));
+  REQUIRE(netless.stage(0).polynomial_piece()->net.empty());
+  for (const TriangleMesh& mesh : {ffd::solids::sphere_mesh(Vec3(0.2, -0.1, 0.1), 1.2, 3),
+                                   ffd::solids::box_mesh({-0.4, -0.3, -0.5}, {2.0, 1.7, 1.9}, 2)}) {
+    const auto a = mesh_mass_properties(mesh, one_stage(lat), MassOptions{});
+    const auto b = mesh_mass_properties(mesh, netless, MassOptions{});
+    REQUIRE(a.exact);
+    REQUIRE(b.exact);
+    CHECK(rel(a.properties.volume, b.properties.volume) <= kClosedForm);
+    CHECK(rel(a.properties.centroid, b.properties.centroid, 1.0) <= kClosedForm);
+    CHECK(rel(a.properties.inertia, b.properties.inertia) <= kClosedForm);
   }
 }

@@ -104,9 +104,14 @@ struct InverseResult {
 /// Where a stage is polynomial: inside the parallelepiped `box` the map is a tensor polynomial of
 /// `degree` in the box's local coordinates; outside it is the identity. Exact quadrature (docs/design.md §5)
 /// splits triangles along the box's faces and picks rules of the matching degree from this.
+/// `net`, when not empty, is that polynomial's Bernstein control net over the whole box (world units,
+/// (l+1)(m+1)(n+1) points in the lattice index order (i*(m+1)+j)*(n+1)+k, k fastest):
+/// F(box.to_world(s,t,u)) = sum_ijk B_i^l(s) B_j^m(t) B_k^n(u) net[(i*(m+1)+j)*(n+1)+k]. A stage that does not
+/// provide it leaves it empty, and exact quadrature recovers the net from the map.
 struct PolynomialPiece {
   Frame box;
   Degree degree{1, 1, 1};
+  std::vector<Vec3> net;
 };
 
 /// A stage type implements the map, its Jacobian, the one-point inverse, every preimage, the certificate, its

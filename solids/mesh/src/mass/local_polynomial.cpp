@@ -20,20 +20,12 @@ namespace {
 /// stage is not the polynomial it claims to be and the adaptive path is used instead.
 constexpr double kNetCheckTolerance = 1e-9;
 
-}  // namespace
-
-std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage, const kernel::PolynomialPiece& piece,
-                                                      const Vec3& lo, const Vec3& hi, const Vec3& r) {
-  LocalPolynomial lp;
-  lp.box_ = piece.box;
-  lp.deg_ = piece.degree;
-  lp.lo_ = lo;
-  Vec3 ext = hi - lo;
-  // A solid has positive extent along every axis; guard against a sliver of the box anyway.
-  constexpr double kMinExtent = 1e-12;
-  for (int d = 0; d < 3; ++d) ext[d] = std::max(ext[d], kMinExtent);
-  lp.inv_ext_ = ext.cwiseInverse();
-  const int L = lp.deg_[0], M = lp.deg_[1], N = lp.deg_[2];
+// The displacement F - identity as a Bernstein net on the sub-box [lo, lo + ext] of the box (sub-box coordinates
+// sigma, component c at disp[c][(i*(M+1)+j)*(N+1)+k]) recovered from the stage's map: interpolation at
+// Chebyshev nodes (the interface promises a polynomial of the piece's degree).
+std::array<std::vector<double>, 3> sampled_displacement(const kernel::Stage& stage, const Frame& box,
+                                                        const kernel::Degree& degree, const Vec3& lo, const Vec3& ext) {
+  const int L = degree[0], M = degree[1], N = degree[2];
   const int deg[3] = {L, M, N};
   // Interpolation at Chebyshev (Gauss) nodes, strictly inside the sub-box so no node sits on a box face.
   std::array<std::vector<double>, 3> nodes;
@@ -51,7 +43,7 @@ std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage
     inv_vandermonde[d] = V.inverse();
   }
   const std::size_t count = std::size_t(L + 1) * (M + 1) * (N + 1);
-  auto sigma_to_world = [&](const Vec3& sg) { return lp.box_.to_world(lo + sg.cwiseProduct(ext)); };
+  auto sigma_to_world = [&](const Vec3& sg) { return box.to_world(lo + sg.cwiseProduct(ext)); };
   std::vector<double> x(3 * count), y(3 * count);
   for (int i = 0; i <= L; ++i)
     for (int j = 0; j <= M; ++j)
@@ -61,8 +53,7 @@ std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage
         for (int c = 0; c < 3; ++c) x[3 * id + c] = p[c];
       }
   stage.map(x.data(), y.data(), count);
-  // Interpolate the displacement F(x) - x (small, and exactly 0 at rest), then add the identity's own net on the
-  // sub-box (exact: the identity is affine in sigma, so its net is the image of the grid i/l, j/m, k/n) minus r.
+  // Interpolate the displacement F(x) - x (small, and exactly 0 at rest).
   std::array<std::vector<double>, 3> disp;
   for (int c = 0; c < 3; ++c) {
     disp[c].resize(count);
@@ -85,6 +76,75 @@ std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage
   };
   for (int c = 0; c < 3; ++c)
     for (int axis = 0; axis < 3; ++axis) apply_axis(disp[c], axis);
+  return disp;
+}
+
+// Coefficients on [a, b] of the degree-n Bernstein polynomial whose coefficients on [0, 1] are f[base + q stride]:
+// the blossom values d_j = b(a^(n-j), b^j), each by n de Casteljau steps (convex combinations for 0 <= a < b <= 1).
+void restrict_bernstein(std::vector<double>& f, std::size_t base, std::size_t stride, int n, double a, double b) {
+  std::vector<double> c(n + 1), w(n + 1), out(n + 1);
+  for (int q = 0; q <= n; ++q) c[q] = f[base + std::size_t(q) * stride];
+  for (int j = 0; j <= n; ++j) {
+    w = c;
+    for (int step = 0; step < n; ++step) {
+      const double t = step < n - j ? a : b;
+      for (int q = 0; q < n - step; ++q) w[q] = (1.0 - t) * w[q] + t * w[q + 1];
+    }
+    out[j] = w[0];
+  }
+  for (int q = 0; q <= n; ++q) f[base + std::size_t(q) * stride] = out[q];
+}
+
+// The same displacement net from the stage's own control net (PolynomialPiece::net): its difference from the rest
+// net (the identity's, the grid i/l, j/m, k/n of the box; exactly 0 where the lattice is at rest) restricted to the
+// sub-box axis by axis. No sampling: exact up to the rounding of the subdivision.
+std::array<std::vector<double>, 3> restricted_displacement(const kernel::PolynomialPiece& piece, const Vec3& lo,
+                                                           const Vec3& ext) {
+  const int L = piece.degree[0], M = piece.degree[1], N = piece.degree[2];
+  const int deg[3] = {L, M, N};
+  const std::size_t count = std::size_t(L + 1) * (M + 1) * (N + 1);
+  std::array<std::vector<double>, 3> disp;
+  for (int c = 0; c < 3; ++c) disp[c].resize(count);
+  for (int i = 0; i <= L; ++i)
+    for (int j = 0; j <= M; ++j)
+      for (int k = 0; k <= N; ++k) {
+        const std::size_t id = (std::size_t(i) * (M + 1) + j) * (N + 1) + k;
+        const Vec3 rest = piece.box.to_world(Vec3(double(i) / L, double(j) / M, double(k) / N));
+        for (int c = 0; c < 3; ++c) disp[c][id] = piece.net[id][c] - rest[c];
+      }
+  for (int axis = 0; axis < 3; ++axis) {
+    const int n = deg[axis];
+    const std::size_t stride = axis == 0 ? std::size_t(M + 1) * (N + 1) : (axis == 1 ? std::size_t(N + 1) : 1);
+    for (std::size_t base = 0; base < count; ++base) {
+      if ((base / stride) % std::size_t(n + 1) != 0) continue;
+      for (int c = 0; c < 3; ++c) restrict_bernstein(disp[c], base, stride, n, lo[axis], lo[axis] + ext[axis]);
+    }
+  }
+  return disp;
+}
+
+}  // namespace
+
+std::optional<LocalPolynomial> LocalPolynomial::build(const kernel::Stage& stage, const kernel::PolynomialPiece& piece,
+                                                      const Vec3& lo, const Vec3& hi, const Vec3& r) {
+  LocalPolynomial lp;
+  lp.box_ = piece.box;
+  lp.deg_ = piece.degree;
+  lp.lo_ = lo;
+  Vec3 ext = hi - lo;
+  // A solid has positive extent along every axis; guard against a sliver of the box anyway.
+  constexpr double kMinExtent = 1e-12;
+  for (int d = 0; d < 3; ++d) ext[d] = std::max(ext[d], kMinExtent);
+  lp.inv_ext_ = ext.cwiseInverse();
+  const int L = lp.deg_[0], M = lp.deg_[1], N = lp.deg_[2];
+  const std::size_t count = std::size_t(L + 1) * (M + 1) * (N + 1);
+  auto sigma_to_world = [&](const Vec3& sg) { return lp.box_.to_world(lo + sg.cwiseProduct(ext)); };
+  // The displacement net on the sub-box: from the stage's own net when it hands it over, else from samples. Then
+  // add the identity's own net on the sub-box (exact: the identity is affine in sigma, so its net is the image of
+  // the grid i/l, j/m, k/n) minus r.
+  const std::array<std::vector<double>, 3> disp = piece.net.size() == count
+                                                      ? restricted_displacement(piece, lo, ext)
+                                                      : sampled_displacement(stage, lp.box_, lp.deg_, lo, ext);
   for (int c = 0; c < 3; ++c) lp.net_[c].resize(count);
   for (int i = 0; i <= L; ++i)
     for (int j = 0; j <= M; ++j)
@@ -248,3 +308,4 @@ void LocalPolynomial::compute_thresholds() {
 }
 
 }  // namespace ffd::solids::detail::mass
+

@@ -19,7 +19,9 @@ using kernel::Vec3;
 
 class LocalPolynomial {
  public:
-  // Returns nullopt when the stage does not reproduce its claimed polynomial on the sub-box.
+  // The net on the sub-box [lo, hi] (stu of piece.box): piece.net restricted by de Casteljau subdivision when the
+  // stage hands it over, else interpolated from the stage's map. Returns nullopt when the stage does not reproduce
+  // the net on the sub-box (checked at a few points).
   static std::optional<LocalPolynomial> build(const kernel::Stage& stage, const kernel::PolynomialPiece& piece,
                                               const Vec3& lo, const Vec3& hi, const Vec3& r);
 

@@ -13,9 +13,11 @@
 // are bounded by A_k h^k, with A_k from the difference nets of the lattice's control points (a majorant
 // computed once per solid and stage), so the smallest degree p with sum_{k>p} A_k h^k <= 1e-16 A_0 is
 // provably accurate to rounding; large triangles (CAD) get the full degree, small ones a few points.
-// The control net is recovered from the stage's forward map by interpolation at Chebyshev nodes on the part
-// of the box the solid occupies (the interface promises a polynomial of that degree there) and checked
-// against the map; the integrands are then evaluated from it in vectorised batches.
+// The control net on the part of the box the solid occupies is the stage's own net (PolynomialPiece::net)
+// restricted to that sub-box by de Casteljau subdivision; a stage that does not hand over its net has it
+// recovered from its forward map by interpolation at Chebyshev nodes (the interface promises a polynomial of that
+// degree there). Either way it is checked against the map; the integrands are then evaluated from it in
+// vectorised batches.
 //
 // Adaptive path — every other stack (several stages, non-polynomial stages): triangles are split along the
 // first polynomial stage's box, then integrated with a fixed-degree rule through the stack's map and chain-rule

@@ -166,7 +166,7 @@ class BernsteinStage final : public Stage {
   double diameter() const override { return lattice_.diameter(); }
   double lipschitz_bound() const override;
   std::optional<PolynomialPiece> polynomial_piece() const override {
-    return PolynomialPiece{lattice_.frame(), lattice_.degree()};
+    return PolynomialPiece{lattice_.frame(), lattice_.degree(), lattice_.control_points()};
   }
   std::unique_ptr<Stage> clone() const override { return std::make_unique<BernsteinStage>(*this); }
 
