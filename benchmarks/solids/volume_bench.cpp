@@ -122,6 +122,7 @@ void warp_vdb(benchmark::State& state, double cells_per_radius, Renormalization 
   const VdbSolid& ls = sphere_level_set(cells_per_radius);
   VdbWarpOptions o;
   o.renormalization = ren;
+  o.assume_valid = true;  // the warp alone: the certificate has its own benchmarks
   std::size_t out = 0, candidates = 0;
   double topology = 0, values = 0, renormalize = 0;
   const double ref = ffd::bench::tricubic_reference().rate();
@@ -154,8 +155,10 @@ void warp_vdb_large(benchmark::State& state) {
 void mass_vdb_tricubic(benchmark::State& state) {
   const VdbSolid& ls = sphere_level_set(resolution());
   MassProperties mp;
+  MassOptions options;
+  options.assume_valid = true;  // the quadrature alone: the certificate has its own benchmarks
   for (auto _ : state) {
-    mp = ls.mass_properties(volume_stack(), MassOptions());
+    mp = ls.mass_properties(volume_stack(), options);
     benchmark::DoNotOptimize(mp.volume);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * ls.active_voxels()));
@@ -165,8 +168,10 @@ void mass_vdb_tricubic(benchmark::State& state) {
 void mass_implicit_tricubic(benchmark::State& state) {
   ImplicitQuadratureReport rep;
   MassProperties mp;
+  MassOptions options;
+  options.assume_valid = true;  // the quadrature alone: the certificate has its own benchmarks
   for (auto _ : state) {
-    mp = unit_sphere().mass_properties(volume_stack(), MassOptions(), &rep);
+    mp = unit_sphere().mass_properties(volume_stack(), options, &rep);
     benchmark::DoNotOptimize(mp.volume);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * rep.cells_evaluated));

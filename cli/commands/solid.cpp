@@ -89,6 +89,7 @@ void run_mass(const MassArgs& a) {
   solids::MassOptions o;
   o.density = a.density;
   o.progress = terminal_progress("ffd mass");
+  o.assume_valid = true;  // require_valid_for above reported any problem (an empty stack needs no certificate)
   const solids::MassProperties p = solid->mass_properties(stack, o);
   // A mesh with several closed components is one solid with several shells (cavities included): say how many.
   const auto* mesh = dynamic_cast<const solids::MeshSolid*>(solid.get());

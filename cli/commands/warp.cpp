@@ -90,6 +90,7 @@ void warp_level_set_file(const WarpArgs& a) {
   require_valid_for(*source, stack, a.stack);
   solids::VdbWarpOptions o;
   o.progress = terminal_progress("ffd warp");
+  o.assume_valid = true;  // require_valid_for above
   if (a.max_voxels == 0) throw Failure(kExitUsage, "--max-voxels must be a positive integer");
   o.max_voxels = a.max_voxels;
   solids::VdbWarpResult r;
@@ -101,6 +102,7 @@ void warp_level_set_file(const WarpArgs& a) {
   io::write_vdb(a.out, *r.solid);
   if (!a.json) return;
   solids::MassOptions mo;
+  mo.assume_valid = true;  // require_valid_for above
   // The true deformed volume from the source (∫ det J over the source solid) and the written grid's own volume.
   const solids::MassProperties exact = source->mass_properties(stack, mo);
   const solids::MassProperties written = r.solid->mass_properties(kernel::DeformationStack{}, mo);

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace ffd::solids {
 
@@ -122,8 +123,11 @@ void check_triangle(const kernel::DeformationStack& stack, std::size_t k, double
 }  // namespace
 
 std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::DeformationStack& stack) {
+  return check_solid_fits(solid.hull_cover(), stack);
+}
+
+std::vector<StageFit> check_solid_fits(const HullCover& cover, const kernel::DeformationStack& stack) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "batch maps read Vec3 arrays as packed doubles");
-  const HullCover cover = solid.hull_cover();
   const TriangleMesh* mesh = cover.mesh;
   // Images under the stages so far: of the mesh's vertices, or of the sample points.
   std::vector<Vec3> images = mesh ? mesh->vertices : cover.points;
@@ -240,10 +244,12 @@ std::string SolidValidity::message(const kernel::DeformationStack& stack) const 
   return "the stack is not certified valid (" + first_problem(stack) + ")";
 }
 
-SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid) {
+namespace {
+
+SolidValidity combine(kernel::StackReport certificate, std::vector<StageFit> fits) {
   SolidValidity v;
-  v.certificate = stack.certify();
-  if (solid) v.fits = check_solid_fits(*solid, stack);
+  v.certificate = std::move(certificate);
+  v.fits = std::move(fits);
   v.verdict = v.certificate.verdict;
   for (std::size_t i = 0; i < v.certificate.stages.size(); ++i) {
     kernel::Verdict s = v.certificate.stages[i].verdict;
@@ -252,6 +258,36 @@ SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* so
     v.verdict = kernel::worse(v.verdict, s);
   }
   return v;
+}
+
+}  // namespace
+
+SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid) {
+  kernel::StackReport certificate = stack.certify();
+  return combine(std::move(certificate), solid ? check_solid_fits(*solid, stack) : std::vector<StageFit>{});
+}
+
+SolidValidity certify_for(const kernel::DeformationStack& stack, const HullCover& cover) {
+  kernel::StackReport certificate = stack.certify();
+  return combine(std::move(certificate), check_solid_fits(cover, stack));
+}
+
+void require_certified(const kernel::DeformationStack& stack, const Solid& solid) {
+  if (stack.empty()) return;
+  SolidValidity v = certify_for(stack, &solid);
+  if (!v.valid()) {
+    const std::string message = v.message(stack);
+    throw InvalidDeformation(std::move(v), message);
+  }
+}
+
+void require_certified(const kernel::DeformationStack& stack, const HullCover& cover) {
+  if (stack.empty()) return;
+  SolidValidity v = certify_for(stack, cover);
+  if (!v.valid()) {
+    const std::string message = v.message(stack);
+    throw InvalidDeformation(std::move(v), message);
+  }
 }
 
 }  // namespace ffd::solids

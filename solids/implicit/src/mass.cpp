@@ -15,6 +15,7 @@
 // resource guard stops it; the reported error is the summed estimate (including cells left at maximum depth).
 #include "ffd/kernel/quadrature.hpp"
 #include "ffd/solids/implicit/solid.hpp"
+#include "ffd/solids/core/validity.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -340,6 +341,8 @@ MassProperties ImplicitSolid::mass_properties(const kernel::DeformationStack& st
     if (report) *report = rep;
     return mp;
   }
+  // The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5).
+  if (!options.assume_valid) require_certified(stack, *this);
   const ImplicitQuadratureOptions& q = quadrature_;
   // Slightly enlarged bounds, so the surface never lies exactly on the domain's faces.
   const Vec3 pad = Vec3::Constant(1e-6 * b.diagonal());

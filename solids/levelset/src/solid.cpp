@@ -10,6 +10,7 @@
 // (h^2 / 8) |kappa_1 + kappa_2| per unit area with the curvatures from the discrete Laplacian of phi.
 #include "ffd/kernel/quadrature.hpp"
 #include "ffd/solids/core/pullback.hpp"
+#include "ffd/solids/core/validity.hpp"
 #include "ffd/solids/levelset/grid.hpp"
 
 #include "sampling.hpp"
@@ -183,6 +184,8 @@ HullCover VdbSolid::hull_cover() const {
 
 MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const {
   if (!std::isfinite(options.density)) throw kernel::InvalidArgument("mass properties: density must be finite");
+  // The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5).
+  if (!options.assume_valid) require_certified(stack, *this);
   const FloatGrid& g = *grid_->grid;
   const FloatTree& tree = g.tree();
   const IndexMap m(g.transform());

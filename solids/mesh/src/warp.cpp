@@ -497,6 +497,7 @@ WarpResult warp_mesh(const MeshSolid& solid, const kernel::DeformationStack& sta
   rep.max_chordal_error = ref.max_deviation();
   if (options.compute_exact_volume) {
     MassOptions mo;
+    mo.assume_valid = true;  // certified above
     const MeshMassReport mass = mesh_mass_properties(mesh, stack, mo);
     rep.volume_exact = mass.properties.volume;
     rep.volume_exact_error = mass.properties.error_estimate;

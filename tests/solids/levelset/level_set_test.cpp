@@ -6,6 +6,7 @@
 #include "ffd/solids/mesh/check.hpp"
 #include "ffd/solids/mesh/solid.hpp"
 #include "ffd/solids/levelset/grid.hpp"
+#include "ffd/solids/core/validity.hpp"
 
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "support/random_lattice.hpp"
@@ -454,4 +455,42 @@ TEST_CASE("vdb: the warp's renormalisation is OpenVDB's LevelSetTracker normalis
       CHECK(std::abs(mw.volume - exact) <= mw.error_estimate * exact);
     }
   }
+}
+
+// The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5): the warp
+// and the mass properties of every kind refuse a stack certify_for does not certify valid for the solid, with its
+// message, unless the caller says it has certified (assume_valid), which is also how a folded map is measured.
+TEST_CASE("vdb and implicit: warp and mass refuse a stack not certified valid for the solid", "[solids][vdb][contract]") {
+  LevelSetOptions lo;
+  lo.voxel_size = 0.05;
+  const auto ls = implicit_to_level_set(ImplicitFunction(ImplicitShape::sphere(0.8)), lo);
+  const ImplicitSolid imp(ImplicitShape::sphere(0.8));
+  DeformationStack folded;
+  folded.push_back(std::make_unique<BernsteinStage>(
+      ffd::test::folded_lattice(Frame(Vec3(-1, -1, -1), 2.0 * Mat3::Identity()), {3, 3, 3}, 1, 1, 10.0).lattice));
+  DeformationStack crossing;  // a global affine stage whose box the sphere crosses
+  Mat3 A = Mat3::Identity();
+  A(0, 1) = 0.2;
+  crossing.push_back(std::make_unique<BernsteinStage>(
+      ffd::test::affine_lattice(Frame(Vec3(-0.5, -0.5, -0.5), Mat3::Identity()), {2, 2, 2}, A, Vec3(0.1, 0, 0))));
+  REQUIRE(crossing.stage(0).is_global());
+  for (const DeformationStack* stack : {&folded, &crossing}) {
+    const std::string expected = certify_for(*stack, ls.get()).message(*stack);
+    INFO(expected);
+    REQUIRE_FALSE(expected.empty());
+    try {
+      (void)warp_level_set(*ls, *stack);
+      FAIL("warp_level_set accepted the stack");
+    } catch (const InvalidDeformation& e) {
+      CHECK(std::string(e.what()) == expected);
+      CHECK_FALSE(e.validity().valid());
+    }
+    CHECK_THROWS_AS(ls->mass_properties(*stack, MassOptions()), InvalidDeformation);
+    CHECK_THROWS_AS(imp.mass_properties(*stack, MassOptions()), InvalidDeformation);
+  }
+  CHECK(certify_for(crossing, ls.get()).message(crossing).find("crosses the box") != std::string::npos);
+  // A caller that has certified (or measures a folded map on purpose) says so.
+  MassOptions assume;
+  assume.assume_valid = true;
+  CHECK(std::isfinite(ls->mass_properties(folded, assume).volume));
 }

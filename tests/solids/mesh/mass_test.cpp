@@ -4,7 +4,9 @@
 // degree-adaptive rule vs the full-degree rule, and the adaptive path for stacks of several stages.
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/kernel/stack.hpp"
+#include "ffd/solids/core/validity.hpp"
 #include "ffd/solids/mesh/mass.hpp"
+#include "ffd/solids/mesh/solid.hpp"
 #include "ffd/solids/mesh/quadrature.hpp"
 #include "support/mesh_shapes.hpp"
 #include "support/random_lattice.hpp"
@@ -18,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 
@@ -463,5 +466,38 @@ TEST_CASE("mesh_mass: the stage's own control net and the net recovered from its
     CHECK(rel(a.properties.volume, b.properties.volume) <= kClosedForm);
     CHECK(rel(a.properties.centroid, b.properties.centroid, 1.0) <= kClosedForm);
     CHECK(rel(a.properties.inertia, b.properties.inertia) <= kClosedForm);
+  }
+}
+
+// The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5).
+TEST_CASE("mesh_mass: a stack not certified valid for the mesh is refused, unless the caller says it certified",
+          "[solids][mesh_mass][contract]") {
+  const TriangleMesh sphere = ffd::solids::sphere_mesh({0, 0, 0}, 0.8, 2);
+  const auto folded = one_stage(
+      ffd::test::folded_lattice(Frame(Vec3(-1, -1, -1), 2.0 * Mat3::Identity()), {3, 3, 3}, 1, 1, 10.0).lattice);
+  Mat3 A = Mat3::Identity();
+  A(0, 1) = 0.2;
+  const auto crossing = one_stage(ffd::test::affine_lattice(Frame(Vec3(-0.5, -0.5, -0.5), Mat3::Identity()), {2, 2, 2},
+                                                            A, Vec3(0.1, 0, 0)));
+  REQUIRE(crossing.stage(0).is_global());
+  ffd::solids::HullCover sphere_cover;
+  sphere_cover.mesh = &sphere;
+  for (const DeformationStack* stack : {&folded, &crossing}) {
+    const std::string expected = ffd::solids::certify_for(*stack, sphere_cover).message(*stack);
+    INFO(expected);
+    REQUIRE_FALSE(expected.empty());
+    try {
+      (void)mesh_mass_properties(sphere, *stack, MassOptions{});
+      FAIL("mesh_mass_properties accepted the stack");
+    } catch (const ffd::solids::InvalidDeformation& e) {
+      CHECK(std::string(e.what()) == expected);
+      CHECK_FALSE(e.validity().valid());
+    }
+    CHECK_THROWS_AS(ffd::solids::MeshSolid(sphere).mass_properties(*stack, MassOptions{}),
+                    ffd::solids::InvalidDeformation);
+    // Measured anyway when the caller says so (the integrals describe no solid).
+    MassOptions assume;
+    assume.assume_valid = true;
+    CHECK(std::isfinite(mesh_mass_properties(sphere, *stack, assume).properties.volume));
   }
 }

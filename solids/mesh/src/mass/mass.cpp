@@ -9,6 +9,7 @@
 #include "sums.hpp"
 
 #include "ffd/kernel/progress.hpp"
+#include "ffd/solids/core/validity.hpp"
 #include "ffd/solids/mesh/quadrature.hpp"
 
 #include <cmath>
@@ -72,6 +73,12 @@ void fill_report(MeshMassReport& report, const Sums& total, const Vec3& r, doubl
 MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::DeformationStack& stack,
                                     const MassOptions& options, const MeshMassTuning& tuning) {
   check_arguments(mesh, options, tuning);
+  // The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5).
+  if (!options.assume_valid) {
+    HullCover cover;
+    cover.mesh = &mesh;
+    require_certified(stack, cover);
+  }
   MeshMassReport report;
   report.triangles = mesh.triangles.size();
   const Box3 image = image_box(mesh, stack);

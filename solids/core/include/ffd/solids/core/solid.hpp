@@ -74,6 +74,10 @@ struct MassOptions {
   /// Target relative accuracy of adaptive methods (exact methods ignore it).
   double relative_tolerance = 1e-10;
   ProgressFn progress;
+  /// The caller has already certified the stack for this solid (certify_for, ffd/solids/core/validity.hpp) and
+  /// accepts the answer: the mass properties then skip their own check. Also for tests that measure a folded or
+  /// uncertified map on purpose (the integrals are computed, but describe no solid).
+  bool assume_valid = false;
 };
 
 /// Something that can classify points and provide mass properties.
@@ -95,7 +99,9 @@ class Solid {
   virtual void classify_deformed(const kernel::DeformationStack& stack, const double* xyz, std::size_t n,
                                  double tolerance_world, PointClass* out) const;
 
-  /// Mass properties of the TRUE deformed solid stack(Ω) (an empty stack: the solid itself).
+  /// Mass properties of the TRUE deformed solid stack(Ω) (an empty stack: the solid itself). Unless
+  /// options.assume_valid, every kind first requires certify_for(stack, this) to be valid and throws
+  /// InvalidDeformation (ffd/solids/core/validity.hpp) otherwise (docs/design.md §5).
   virtual MassProperties mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const = 0;
 
   /// Points on or near the boundary (mesh: vertices; level set: surface voxel centres; implicit: a surface

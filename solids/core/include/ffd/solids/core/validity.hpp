@@ -1,6 +1,14 @@
 // Whether a deformation may be applied to a solid, in one place: the stack's certificate (every stage valid)
 // and the containment of the solid in every global stage's box (docs/design.md §2). `ffd check`, `mass`, `warp`,
 // the demo and warp_mesh all ask certify_for and report its one message.
+//
+// The contract of the library's operations on deformed solids (docs/design.md §5): every operation that produces
+// or measures a deformed solid — warp_mesh, warp_level_set, Solid::mass_properties and mesh_mass_properties —
+// refuses a stack that certify_for does not certify valid for that solid, with its one message. The warp of a
+// level set and the mass properties throw InvalidDeformation; warp_mesh, whose result is a report, returns it
+// with status InvalidMap or SolidOutsideLattice and the same message. Each takes an `assume_valid` option for a
+// caller that has certified already (the CLI certifies first to report), or that measures an uncertified map on
+// purpose. An empty stack is the identity and needs no certificate.
 #pragma once
 
 #include "ffd/kernel/stack.hpp"
@@ -8,7 +16,9 @@
 
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ffd::solids {
@@ -33,6 +43,8 @@ struct StageFit {
 };
 inline constexpr int kFitMaxDepth = 24;
 std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::DeformationStack& stack);
+/// The same for a boundary given directly (a bare triangle mesh: HullCover{&mesh}).
+std::vector<StageFit> check_solid_fits(const HullCover& cover, const kernel::DeformationStack& stack);
 /// Why a misfit is one, for messages: "(a point of the solid's image at (x, y, z) is not strictly inside)" or, when
 /// undecided, how close the image comes and where.
 std::string describe_misfit(const StageFit& fit);
@@ -59,5 +71,24 @@ struct SolidValidity {
 
 /// Certifies the stack and, when `solid` is not null, checks that it fits every global stage's box.
 SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid);
+/// The same for a boundary given directly (a bare triangle mesh: HullCover{&mesh}).
+SolidValidity certify_for(const kernel::DeformationStack& stack, const HullCover& cover);
+
+/// Thrown by warp_level_set and the mass properties when the stack is not certified valid for the solid (see the
+/// file comment): what() is SolidValidity::message, the verdicts are in validity().
+class InvalidDeformation : public std::runtime_error {
+ public:
+  InvalidDeformation(SolidValidity validity, const std::string& message)
+      : std::runtime_error(message), validity_(std::move(validity)) {}
+  const SolidValidity& validity() const { return validity_; }
+
+ private:
+  SolidValidity validity_;
+};
+
+/// Throws InvalidDeformation unless certify_for(stack, &solid) is valid; returns at once for an empty stack.
+void require_certified(const kernel::DeformationStack& stack, const Solid& solid);
+/// The same for a boundary given directly.
+void require_certified(const kernel::DeformationStack& stack, const HullCover& cover);
 
 }  // namespace ffd::solids

@@ -93,6 +93,9 @@ struct VdbWarpOptions {
   /// Resource guard on the candidate target voxels.
   std::size_t max_voxels = 400000000;
   ProgressFn progress;
+  /// The caller has already certified the stack for the source (certify_for, ffd/solids/core/validity.hpp): skip
+  /// the check.
+  bool assume_valid = false;
 };
 
 struct VdbWarpResult {
@@ -120,7 +123,9 @@ struct VdbWarpResult {
 /// edges by what the band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
 /// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width (with the
 /// tracker, the band is grown back to that width where the map compressed it: band_restored_voxels).
-/// Throws ResourceLimit when the guard is exceeded, Cancelled when progress returns false.
+/// Unless options.assume_valid, the stack must be certified valid for the source (certify_for): otherwise throws
+/// InvalidDeformation before any work (docs/design.md §5). Throws ResourceLimit when the guard is exceeded,
+/// Cancelled when progress returns false.
 VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
                              const VdbWarpOptions& options = {});
 

@@ -59,8 +59,9 @@ struct MeshMassReport {
 };
 
 /// Mass properties of stack(Ω) for the solid bounded by `mesh` (closed, outward; several shells allowed).
-/// The solid must lie inside the box of every global stage (check_solid_fits): across such a box the map tears
-/// and the integrals, though computed, describe no solid (the CLI refuses that case with exit 3).
+/// The stack must be certified valid for the mesh (certify_for with HullCover{&mesh}: every stage's certificate,
+/// and the solid inside the box of every global stage, across which the map tears): unless
+/// options.assume_valid, that is checked first and InvalidDeformation thrown otherwise (docs/design.md §5).
 /// Throws kernel::InvalidArgument for an empty mesh, a density that is not finite and positive, or a
 /// relative tolerance that is not positive; Cancelled when options.progress returns false.
 MeshMassReport mesh_mass_properties(const TriangleMesh& mesh, const kernel::DeformationStack& stack,
