@@ -105,6 +105,7 @@ void run_convert(const ConvertArgs& a) {
   lo.half_width_voxels = a.half_width;
   if (a.max_voxels == 0) throw Failure(kExitUsage, "--max-voxels must be a positive integer");
   lo.max_voxels = a.max_voxels;
+  lo.progress = terminal_progress("ffd convert");
 
   std::unique_ptr<solids::VdbSolid> ls;
   if (ie == ".vdb") {

@@ -7,9 +7,14 @@
 // CSG creases); LevelSetTracker then normalises the band (or levelSetRebuild makes it the exact distance to the
 // polygonised zero set, several times slower).
 // mesh -> level set: meshToLevelSet (world-space points; orientation is ignored by OpenVDB).
+// Progress (ffd/kernel/progress.hpp): the hook runs on the calling thread only; the parallel value fill counts
+// through a ProgressReporter, and OpenVDB's own checkpoints come through VdbInterrupter, which TBB workers may
+// call too (they only read the cancellation flag).
 // level set -> mesh: volumeToMesh, whose quads and triangles are wound inward; we split quads along the
 // shorter diagonal and reverse every triangle so the result is outward.
 #include "ffd/solids/levelset/grid.hpp"
+
+#include "ffd/kernel/progress.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/LevelSetTracker.h>
@@ -18,13 +23,16 @@
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
+#include <openvdb/util/NullInterrupter.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 namespace ffd::solids {
@@ -41,6 +49,28 @@ void check_options(const LevelSetOptions& o) {
     throw kernel::InvalidArgument("level set: half width must be between 2 and 64 voxels");
 }
 
+/// OpenVDB's interrupter over a ProgressReporter: a checkpoint with a percentage reports offset + span * percent
+/// / 100 (never less than before) when it comes from the calling thread; from a TBB worker it only reads whether
+/// the hook asked to cancel. Safe to call from any thread.
+class VdbInterrupter final : public openvdb::util::NullInterrupter {
+ public:
+  VdbInterrupter(kernel::ProgressReporter& progress, double offset, double span)
+      : progress_(progress), offset_(offset), span_(span), caller_(std::this_thread::get_id()) {}
+  bool wasInterrupted(int percent = -1) override {
+    if (percent >= 0 && std::this_thread::get_id() == caller_) {
+      last_ = std::max(last_, offset_ + span_ * std::min(percent, 100) / 100.0);
+      progress_.report(last_);
+    }
+    return progress_.cancelled();
+  }
+
+ private:
+  kernel::ProgressReporter& progress_;
+  double offset_, span_;
+  double last_ = 0.0;  // touched on the calling thread only
+  std::thread::id caller_;
+};
+
 std::string count_text(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -53,6 +83,11 @@ namespace {
 std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, const LevelSetOptions& options) {
   ensure_openvdb_initialized();
   check_options(options);
+  // Phases: the descent (serial) up to 5%, the values (parallel, per leaf) up to 70%, the renormalisation.
+  constexpr double kDescentEnd = 0.05, kValuesEnd = 0.70;
+  kernel::ProgressReporter phases(options.progress, 1);
+  phases.report(0.0);
+  phases.throw_if_cancelled();
   const double h = options.voxel_size;
   const double w = options.half_width_voxels;
   const float background = static_cast<float>(w * h);
@@ -103,6 +138,8 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
     for (int q = 0; q < 8; ++q)
       work.push_back({blk.origin.offsetBy((q & 1) * s, ((q >> 1) & 1) * s, ((q >> 2) & 1) * s), s});
   }
+  phases.report(kDescentEnd);
+  phases.throw_if_cancelled();
 
   openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(h);
   FloatGrid::Ptr grid = FloatGrid::create(background);
@@ -113,7 +150,10 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
     for (const Coord& o : leaves) acc.touchLeaf(o);
   }
   openvdb::tree::LeafManager<FloatTree> lm(grid->tree());
+  kernel::ProgressReporter values(options.progress, lm.leafCount(), kDescentEnd, kValuesEnd - kDescentEnd);
+  // Runs on TBB workers: each leaf is written by one task only; f is read-only; progress is counted atomically.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lm.leafCount(), 4), [&](const auto& r) {
+    if (values.cancelled()) return;
     for (std::size_t l = r.begin(); l != r.end(); ++l) {
       auto& leaf = lm.leaf(l);
       for (openvdb::Index i = 0; i < FloatTree::LeafNodeType::SIZE; ++i) {
@@ -126,15 +166,19 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
           leaf.setValueOff(i, static_cast<float>(d));
       }
     }
+    values.advance(r.size());
   });
+  values.throw_if_cancelled();
   openvdb::tools::pruneLevelSet(grid->tree());
   openvdb::tools::signedFloodFill(grid->tree());
   FloatGrid::Ptr out;
+  VdbInterrupter renormalize(phases, kValuesEnd, 1.0 - kValuesEnd);
   if (options.renormalization == Renormalization::Rebuild) {
     const float wf = static_cast<float>(w);
-    out = openvdb::tools::levelSetRebuild(*grid, 0.0f, wf, wf, xf.get());
+    out = openvdb::tools::levelSetRebuild(*grid, 0.0f, wf, wf, xf.get(),
+                                          static_cast<openvdb::util::NullInterrupter*>(&renormalize));
   } else {
-    openvdb::tools::LevelSetTracker<FloatGrid> tracker(*grid);
+    openvdb::tools::LevelSetTracker<FloatGrid> tracker(*grid, &renormalize);
     tracker.setSpatialScheme(openvdb::math::FIRST_BIAS);
     tracker.setTemporalScheme(openvdb::math::TVD_RK1);
     tracker.setNormCount(static_cast<int>(std::ceil(w)));
@@ -142,6 +186,9 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
     tracker.prune();
     out = grid;
   }
+  phases.throw_if_cancelled();  // OpenVDB returns early, with a partial grid, once interrupted
+  phases.report(1.0);
+  phases.throw_if_cancelled();
   out->setGridClass(openvdb::GRID_LEVEL_SET);
   out->setName("implicit");
   return make_vdb_solid(out);
@@ -150,6 +197,9 @@ std::unique_ptr<VdbSolid> implicit_to_level_set_impl(const ImplicitFunction& f, 
 std::unique_ptr<VdbSolid> mesh_to_level_set_impl(const TriangleMesh& mesh, const LevelSetOptions& options) {
   ensure_openvdb_initialized();
   check_options(options);
+  kernel::ProgressReporter progress(options.progress, 1);
+  progress.report(0.0);
+  progress.throw_if_cancelled();
   if (mesh.triangles.empty()) throw kernel::InvalidArgument("level set: the mesh has no triangles");
   const double h = options.voxel_size;
   double area = 0.0;
@@ -172,8 +222,14 @@ std::unique_ptr<VdbSolid> mesh_to_level_set_impl(const TriangleMesh& mesh, const
   tris.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
   openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(h);
-  FloatGrid::Ptr grid =
-      openvdb::tools::meshToLevelSet<FloatGrid>(*xf, points, tris, static_cast<float>(options.half_width_voxels));
+  // OpenVDB's checkpoints (30%, 45%, ... 99%) report progress; its TBB workers only poll for cancellation.
+  VdbInterrupter interrupter(progress, 0.0, 1.0);
+  FloatGrid::Ptr grid = openvdb::tools::meshToLevelSet<FloatGrid>(
+      static_cast<openvdb::util::NullInterrupter&>(interrupter), *xf, points, tris,
+      static_cast<float>(options.half_width_voxels));
+  progress.throw_if_cancelled();  // OpenVDB returns early, with a partial grid, once interrupted
+  progress.report(1.0);
+  progress.throw_if_cancelled();
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   grid->setName("mesh");
   return make_vdb_solid(grid);

@@ -133,3 +133,44 @@ TEST_CASE("progress: mesh mass calls its hook from one thread, in order, and can
   CHECK_THROWS_AS(mesh_mass_properties(mesh, stack, o), ffd::kernel::Cancelled);
   CHECK(stop.foreign == 0);
 }
+
+TEST_CASE("progress: conversions to level sets call their hook from one thread, in order, and cancel",
+          "[solids][progress]") {
+  const ImplicitFunction f(ImplicitShape::sphere(1.0));
+  const TriangleMesh mesh = sphere_mesh(Vec3::Zero(), 1.0, 5);
+  for (const Renormalization ren : {Renormalization::Tracker, Renormalization::Rebuild}) {
+    Recorder rec;
+    LevelSetOptions o;
+    o.voxel_size = 0.02;
+    o.renormalization = ren;
+    o.progress = rec.hook();
+    REQUIRE(implicit_to_level_set(f, o));
+    rec.check();
+    CHECK(rec.last == 1.0);
+  }
+  {
+    Recorder rec;
+    LevelSetOptions o;
+    o.voxel_size = 0.02;
+    o.progress = rec.hook();
+    REQUIRE(mesh_to_level_set(mesh, o));
+    rec.check();
+    CHECK(rec.last == 1.0);
+  }
+  // Cancelled at the first call, and in a later phase (the value fill of the implicit, OpenVDB's checkpoints of
+  // the mesh conversion).
+  for (const int after : {0, 2}) {
+    Recorder stop;
+    stop.cancel_after = after;
+    LevelSetOptions o;
+    o.voxel_size = 0.02;
+    o.progress = stop.hook();
+    CHECK_THROWS_AS(implicit_to_level_set(f, o), ffd::kernel::Cancelled);
+    CHECK(stop.foreign == 0);
+    Recorder stop_mesh;
+    stop_mesh.cancel_after = after;
+    o.progress = stop_mesh.hook();
+    CHECK_THROWS_AS(mesh_to_level_set(mesh, o), ffd::kernel::Cancelled);
+    CHECK(stop_mesh.foreign == 0);
+  }
+}

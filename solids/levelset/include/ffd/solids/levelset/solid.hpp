@@ -138,16 +138,19 @@ struct LevelSetOptions {
   std::size_t max_voxels = 200000000;
   /// implicit_to_level_set only: how the first-order distances become a distance field.
   Renormalization renormalization = Renormalization::Tracker;
+  /// Progress and cancellation (ffd/kernel/progress.hpp): called from the calling thread only, with fractions
+  /// that never decrease; returning false makes the conversion throw Cancelled.
   ProgressFn progress;
 };
 
 /// Level set of an implicit solid. Topology by octree descent over leaf-sized blocks (Lipschitz test, never a
 /// dense box), values by first-order distance, then options.renormalization. Throws kernel::InvalidArgument on a bad
-/// voxel size, ResourceLimit when the guard is exceeded.
+/// voxel size, ResourceLimit when the guard is exceeded, Cancelled when options.progress returns false.
 std::unique_ptr<VdbSolid> implicit_to_level_set(const ImplicitFunction& f, const LevelSetOptions& options);
 
 /// Level set of a closed triangle mesh (openvdb::tools::meshToLevelSet; orientation is not used). Throws
-/// kernel::InvalidArgument on a bad voxel size or an empty mesh, ResourceLimit when the guard is exceeded.
+/// kernel::InvalidArgument on a bad voxel size or an empty mesh, ResourceLimit when the guard is exceeded, Cancelled
+/// when options.progress returns false.
 std::unique_ptr<VdbSolid> mesh_to_level_set(const TriangleMesh& mesh, const LevelSetOptions& options);
 
 /// Estimated narrow-band voxel count of a surface of `area` (world units^2): 2 w area / h^2.
