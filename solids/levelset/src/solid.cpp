@@ -88,7 +88,7 @@ std::unique_ptr<VdbSolid> make_vdb_solid(openvdb::FloatGrid::ConstPtr grid) {
     throw kernel::InvalidArgument("grid '" + name + "' has a non-positive background; a level set's is the band's half width");
   auto holder = std::make_shared<detail::VdbGridHolder>();
   holder->grid = std::move(grid);
-  return std::make_unique<VdbSolid>(std::move(holder));
+  return detail::VdbSolidAccess::make(std::move(holder));
 }
 
 VdbSolid::VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid) : grid_(std::move(grid)) {

@@ -7,12 +7,22 @@
 #include <openvdb/openvdb.h>
 
 #include <memory>
+#include <utility>
 
 namespace ffd::solids {
 namespace detail {
 
 struct VdbGridHolder {
   openvdb::FloatGrid::ConstPtr grid;
+};
+
+/// The one door to a VdbSolid's grid (its constructor and holder are private, so the public header names no
+/// detail type): make_vdb_solid and vdb_grid go through here.
+struct VdbSolidAccess {
+  static const VdbGridHolder& holder(const VdbSolid& s) { return *s.grid_; }
+  static std::unique_ptr<VdbSolid> make(std::shared_ptr<const VdbGridHolder> grid) {
+    return std::unique_ptr<VdbSolid>(new VdbSolid(std::move(grid)));
+  }
 };
 
 }  // namespace detail
@@ -25,6 +35,6 @@ void ensure_openvdb_initialized();
 std::unique_ptr<VdbSolid> make_vdb_solid(openvdb::FloatGrid::ConstPtr grid);
 
 /// The grid of a solid.
-inline const openvdb::FloatGrid& vdb_grid(const VdbSolid& s) { return *s.holder().grid; }
+inline const openvdb::FloatGrid& vdb_grid(const VdbSolid& s) { return *detail::VdbSolidAccess::holder(s).grid; }
 
 }  // namespace ffd::solids

@@ -18,6 +18,7 @@ namespace ffd::solids {
 
 namespace detail {
 struct VdbGridHolder;  // defined in grid.hpp
+struct VdbSolidAccess;  // grid.hpp: the grid behind a VdbSolid, for the translation units that link OpenVDB
 }
 
 /// Thrown when a level-set operation would exceed its voxel budget (a voxel size too small for the solid).
@@ -26,14 +27,11 @@ class ResourceLimit : public kernel::InvalidArgument {
   using kernel::InvalidArgument::InvalidArgument;
 };
 
-/// A level set as a Solid. Immutable; cheap to share.
+/// A level set as a Solid. Immutable; cheap to share. Made from a grid by make_vdb_solid (grid.hpp), which is
+/// also where the grid is read back (vdb_grid).
 class VdbSolid final : public Solid {
  public:
-  explicit VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid);
   ~VdbSolid() override;
-
-  const detail::VdbGridHolder& holder() const { return *grid_; }
-  const std::shared_ptr<const detail::VdbGridHolder>& shared_holder() const { return grid_; }
 
   /// Voxel edge length, world units.
   double voxel_size() const { return voxel_size_; }
@@ -67,6 +65,9 @@ class VdbSolid final : public Solid {
   HullCover hull_cover() const override;
 
  private:
+  friend struct detail::VdbSolidAccess;
+  explicit VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid);
+
   std::shared_ptr<const detail::VdbGridHolder> grid_;
   double voxel_size_ = 0.0;
   double half_width_voxels_ = 0.0;
