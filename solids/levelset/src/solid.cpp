@@ -10,6 +10,7 @@
 // (h^2 / 8) |kappa_1 + kappa_2| per unit area with the curvatures from the discrete Laplacian of phi.
 #include "ffd/kernel/quadrature.hpp"
 #include "ffd/solids/core/pullback.hpp"
+#include "ffd/solids/core/validity.hpp"
 #include "ffd/solids/levelset/grid.hpp"
 
 #include "sampling.hpp"
@@ -87,7 +88,7 @@ std::unique_ptr<VdbSolid> make_vdb_solid(openvdb::FloatGrid::ConstPtr grid) {
     throw kernel::InvalidArgument("grid '" + name + "' has a non-positive background; a level set's is the band's half width");
   auto holder = std::make_shared<detail::VdbGridHolder>();
   holder->grid = std::move(grid);
-  return std::make_unique<VdbSolid>(std::move(holder));
+  return detail::VdbSolidAccess::make(std::move(holder));
 }
 
 VdbSolid::VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid) : grid_(std::move(grid)) {
@@ -183,6 +184,8 @@ HullCover VdbSolid::hull_cover() const {
 
 MassProperties VdbSolid::mass_properties(const kernel::DeformationStack& stack, const MassOptions& options) const {
   if (!std::isfinite(options.density)) throw kernel::InvalidArgument("mass properties: density must be finite");
+  // The one contract of operations on deformed solids (ffd/solids/core/validity.hpp, docs/design.md §5).
+  if (!options.assume_valid) require_certified(stack, *this);
   const FloatGrid& g = *grid_->grid;
   const FloatTree& tree = g.tree();
   const IndexMap m(g.transform());

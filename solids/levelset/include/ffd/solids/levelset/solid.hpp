@@ -18,6 +18,7 @@ namespace ffd::solids {
 
 namespace detail {
 struct VdbGridHolder;  // defined in grid.hpp
+struct VdbSolidAccess;  // grid.hpp: the grid behind a VdbSolid, for the translation units that link OpenVDB
 }
 
 /// Thrown when a level-set operation would exceed its voxel budget (a voxel size too small for the solid).
@@ -26,14 +27,11 @@ class ResourceLimit : public kernel::InvalidArgument {
   using kernel::InvalidArgument::InvalidArgument;
 };
 
-/// A level set as a Solid. Immutable; cheap to share.
+/// A level set as a Solid. Immutable; cheap to share. Made from a grid by make_vdb_solid (grid.hpp), which is
+/// also where the grid is read back (vdb_grid).
 class VdbSolid final : public Solid {
  public:
-  explicit VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid);
   ~VdbSolid() override;
-
-  const detail::VdbGridHolder& holder() const { return *grid_; }
-  const std::shared_ptr<const detail::VdbGridHolder>& shared_holder() const { return grid_; }
 
   /// Voxel edge length, world units.
   double voxel_size() const { return voxel_size_; }
@@ -67,6 +65,9 @@ class VdbSolid final : public Solid {
   HullCover hull_cover() const override;
 
  private:
+  friend struct detail::VdbSolidAccess;
+  explicit VdbSolid(std::shared_ptr<const detail::VdbGridHolder> grid);
+
   std::shared_ptr<const detail::VdbGridHolder> grid_;
   double voxel_size_ = 0.0;
   double half_width_voxels_ = 0.0;
@@ -93,6 +94,9 @@ struct VdbWarpOptions {
   /// Resource guard on the candidate target voxels.
   std::size_t max_voxels = 400000000;
   ProgressFn progress;
+  /// The caller has already certified the stack for the source (certify_for, ffd/solids/core/validity.hpp): skip
+  /// the check.
+  bool assume_valid = false;
 };
 
 struct VdbWarpResult {
@@ -120,7 +124,9 @@ struct VdbWarpResult {
 /// edges by what the band's compression needs — never a dense scan; each target voxel takes phi(F^-1(y)) / |J^-T grad phi|; then
 /// OpenVDB renormalises (options.renormalization) to a narrow band with the source's voxel size and width (with the
 /// tracker, the band is grown back to that width where the map compressed it: band_restored_voxels).
-/// Throws ResourceLimit when the guard is exceeded, Cancelled when progress returns false.
+/// Unless options.assume_valid, the stack must be certified valid for the source (certify_for): otherwise throws
+/// InvalidDeformation before any work (docs/design.md §5). Throws ResourceLimit when the guard is exceeded,
+/// Cancelled when progress returns false.
 VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
                              const VdbWarpOptions& options = {});
 
@@ -133,16 +139,19 @@ struct LevelSetOptions {
   std::size_t max_voxels = 200000000;
   /// implicit_to_level_set only: how the first-order distances become a distance field.
   Renormalization renormalization = Renormalization::Tracker;
+  /// Progress and cancellation (ffd/kernel/progress.hpp): called from the calling thread only, with fractions
+  /// that never decrease; returning false makes the conversion throw Cancelled.
   ProgressFn progress;
 };
 
 /// Level set of an implicit solid. Topology by octree descent over leaf-sized blocks (Lipschitz test, never a
 /// dense box), values by first-order distance, then options.renormalization. Throws kernel::InvalidArgument on a bad
-/// voxel size, ResourceLimit when the guard is exceeded.
+/// voxel size, ResourceLimit when the guard is exceeded, Cancelled when options.progress returns false.
 std::unique_ptr<VdbSolid> implicit_to_level_set(const ImplicitFunction& f, const LevelSetOptions& options);
 
 /// Level set of a closed triangle mesh (openvdb::tools::meshToLevelSet; orientation is not used). Throws
-/// kernel::InvalidArgument on a bad voxel size or an empty mesh, ResourceLimit when the guard is exceeded.
+/// kernel::InvalidArgument on a bad voxel size or an empty mesh, ResourceLimit when the guard is exceeded, Cancelled
+/// when options.progress returns false.
 std::unique_ptr<VdbSolid> mesh_to_level_set(const TriangleMesh& mesh, const LevelSetOptions& options);
 
 /// Estimated narrow-band voxel count of a surface of `area` (world units^2): 2 w area / h^2.
