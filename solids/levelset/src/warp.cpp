@@ -18,6 +18,7 @@
 #include "ffd/solids/levelset/grid.hpp"
 
 #include "sampling.hpp"
+#include "warp_unchecked.hpp"
 
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/Morphology.h>
@@ -483,7 +484,7 @@ VdbWarpResult warp_impl(const VdbSolid& source, const kernel::DeformationStack& 
 }
 }  // namespace
 
-VdbWarpResult warp_level_set(const VdbSolid& source, const kernel::DeformationStack& stack,
+VdbWarpResult warp_level_set_unchecked(const VdbSolid& source, const kernel::DeformationStack& stack,
                              const VdbWarpOptions& options) {
   try {
     return warp_impl(source, stack, options);

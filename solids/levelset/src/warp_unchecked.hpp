@@ -1,6 +1,5 @@
-// The level-set warp without the certificate check: the resampling of solids/levelset/src/warp.cpp, whose
-// definition is compiled under this name (solids/levelset/CMakeLists.txt) so that the public warp_level_set
-// (warp_certified.cpp) checks the stack first. Private to solids/levelset/src/.
+// The level-set warp without the certificate check: the resampling of solids/levelset/src/warp.cpp. The public
+// warp_level_set (warp_certified.cpp) checks the stack first, then calls it. Private to solids/levelset/src/.
 #pragma once
 
 #include "ffd/solids/levelset/solid.hpp"
