@@ -115,7 +115,9 @@ void run_check(const CheckArgs& a) {
     solid = io::load_solid(a.solid, o);
   }
 
-  const solids::SolidValidity validity = solids::certify_for(stack, solid.get());
+  kernel::CertifyOptions co;
+  co.progress = terminal_progress("ffd check");
+  const solids::SolidValidity validity = solids::certify_for(stack, solid.get(), co);
   if (a.json) {
     std::cout << certificate_json(stack, validity, a.stack, a.solid).dump(2) << "\n";
   } else {

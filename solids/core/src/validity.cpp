@@ -262,8 +262,9 @@ SolidValidity combine(kernel::StackReport certificate, std::vector<StageFit> fit
 
 }  // namespace
 
-SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid) {
-  kernel::StackReport certificate = stack.certify();
+SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid,
+                          const kernel::CertifyOptions& options) {
+  kernel::StackReport certificate = stack.certify(options);
   return combine(std::move(certificate), solid ? check_solid_fits(*solid, stack) : std::vector<StageFit>{});
 }
 

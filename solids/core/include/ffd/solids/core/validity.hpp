@@ -70,7 +70,8 @@ struct SolidValidity {
 };
 
 /// Certifies the stack and, when `solid` is not null, checks that it fits every global stage's box.
-SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid);
+SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid,
+                          const kernel::CertifyOptions& options = {});
 /// The same for a boundary given directly (a bare triangle mesh: HullCover{&mesh}).
 SolidValidity certify_for(const kernel::DeformationStack& stack, const HullCover& cover);
 
