@@ -33,17 +33,8 @@ using solids::RigidTransform;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string child(const std::string& parent, const std::string& key) { return parent.empty() ? key : parent + "." + key; }
-std::string child(const std::string& parent, std::size_t i) { return parent + "[" + std::to_string(i) + "]"; }
-
-std::string type_name(const json& v) {
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  if (v.is_boolean()) return "a boolean";
-  return "null";
-}
+std::string child(const std::string& parent, const std::string& key) { return child_path(parent, key); }
+std::string child(const std::string& parent, std::size_t i) { return child_path(parent, i); }
 
 struct PrimitiveSpec {
   const char* name;

@@ -6,6 +6,7 @@
 // adding a stage type is its codec file (src/<type>_codec.cpp) plus its line there.
 #pragma once
 
+#include "ffd/io/json/positioned.hpp"
 #include "ffd/kernel/stage.hpp"
 #include "ffd/kernel/types.hpp"
 
@@ -16,20 +17,12 @@
 #include <string>
 #include <vector>
 
-namespace ffd::io {
-class PositionedJson;
-}
-
 namespace ffd::io::detail {
 
 using json = nlohmann::ordered_json;
 
-/// "stages[1]" + "degree" -> "stages[1].degree"; "" + "format" -> "format".
-std::string child_path(const std::string& parent, const std::string& key);
-/// "stages[1].degree" + 2 -> "stages[1].degree[2]".
-std::string child_path(const std::string& parent, std::size_t index);
-/// "an integer", "a number", "a string", "an array", "an object", "a boolean", "null".
-std::string type_name(const json& v);
+using io::child_path;  // ffd/io/json/positioned.hpp
+using io::type_name;
 
 /// What a codec's reader is given: the document's positions and the field checks, each refusing the file with a
 /// ParseError naming the field path (as given) and the line of the offending value.

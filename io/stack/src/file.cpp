@@ -25,23 +25,6 @@
 namespace ffd::io {
 namespace detail {
 
-std::string child_path(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-std::string child_path(const std::string& parent, std::size_t index) {
-  return parent + "[" + std::to_string(index) + "]";
-}
-
-std::string type_name(const json& v) {
-  if (v.is_number_integer()) return "an integer";
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  if (v.is_boolean()) return "a boolean";
-  return "null";
-}
-
 void StackFields::fail(const json& at, const std::string& message) const {
   throw ParseError(source_, message, doc_.line(at));
 }

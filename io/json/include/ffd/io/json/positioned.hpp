@@ -61,6 +61,14 @@ class PositionedJson {
 /// 1-based line and column of byte `offset` of `text` (clamped to its end).
 std::pair<long, long> line_and_column(const std::string& text, std::size_t offset);
 
+/// Field paths for messages: "stages[1]" + "degree" -> "stages[1].degree"; "" + "format" -> "format".
+std::string child_path(const std::string& parent, const std::string& key);
+/// "stages[1].degree" + 2 -> "stages[1].degree[2]".
+std::string child_path(const std::string& parent, std::size_t index);
+/// What a value is, for messages: "an integer", "a number", "a string", "an array", "an object", "a boolean",
+/// "null".
+std::string type_name(const PositionedJson::Value& v);
+
 /// The whole file as bytes. Throws IoError "PATH: cannot read: REASON" when it is missing, unreadable or a
 /// directory ("is a directory").
 std::string read_text_file(const std::string& path);
