@@ -50,7 +50,7 @@ if(FFD_SANITIZE)
 endif()
 if(FFD_FUZZ)
   # Coverage instrumentation and sanitizers in every library; libFuzzer's main is linked into fuzz/ only.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 if(FFD_TSAN)
@@ -65,6 +65,9 @@ endif()
 # every target.
 if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
   set(FFD_HWY_EXTRA_DISABLED "|HWY_AVX3|HWY_AVX3_DL|HWY_SSE4")
+  # Line tables only (after RelWithDebInfo's -g, so they win): sanitizer reports still name file and line, and
+  # the evaluation core compiles about a third faster (CI builds three instrumented trees).
+  add_compile_options($<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
 endif()
 # -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

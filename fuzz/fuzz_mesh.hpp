@@ -9,7 +9,6 @@
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/mesh/file.hpp"
-#include "ffd/io/solid/file.hpp"
 #include "ffd/kernel/stack.hpp"
 #include "ffd/solids/core/solid.hpp"
 

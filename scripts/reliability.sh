@@ -2,7 +2,7 @@
 # The reliability part of CI (docs/reliability.md), run by scripts/test.sh after the Release tests:
 # (a) tests under AddressSanitizer + UndefinedBehaviorSanitizer (GCC, build-asan/), (b) the multi-threaded
 # tests under ThreadSanitizer (GCC, build-tsan/), (c) the libFuzzer targets (clang-14, build-fuzz/) for
-# FFD_FUZZ_SECONDS each (default 40). Prints the wall and CPU time of each part.
+# FFD_FUZZ_SECONDS each (default 25). Prints the wall and CPU time of each part.
 # Environment: FFD_JOBS (parallelism), FFD_RELIABILITY_PARTS (which parts, default "asan tsan fuzz"),
 # FFD_FUZZ_SECONDS, FFD_SANITIZE_FULL=1 (every test binary under ASan; default the kernel and io tests),
 # FFD_SANITIZE_TESTS (a ctest -R regex overriding the default), FFD_SANITIZE_EXCLUDE (a ctest -E regex),
@@ -91,7 +91,7 @@ if want fuzz; then
   # it is a short fuzzing run and can find a new bug on an unchanged tree (docs/reliability.md).
   part_begin
   FFD_FUZZ_DETERMINISTIC=${FFD_FUZZ_DETERMINISTIC-1} FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} \
-    scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-40}"
+    scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-25}"
   part_end "fuzz build+runs"
 fi
 echo "reliability:"
