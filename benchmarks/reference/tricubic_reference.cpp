@@ -120,17 +120,21 @@ TricubicReference::TricubicReference() {
     origin_[r] = frame.origin()[r];
     for (int c = 0; c < 3; ++c) minv_[3 * r + c] = frame.inverse_axes()(r, c);
   }
+}
+
+void TricubicReference::make_points() {
+  if (!in_.empty()) return;
   const std::size_t n = smoke() ? 10000 : 1000000;  // multiples of kUnit
   test::Rng prng(7u + 3u);
   in_.resize(3 * n);
   for (std::size_t q = 0; q < n; ++q) {
-    const kernel::Vec3 x = test::random_point_in_box(prng, frame);
+    const kernel::Vec3 x = test::random_point_in_box(prng, lattice_->frame());
     for (int c = 0; c < 3; ++c) in_[3 * q + c] = x[c];
   }
   out_.assign(3 * n, 0.0);
 }
 
-void TricubicReference::run() {
+void TricubicReference::pass() {
   const std::size_t n = in_.size() / 3;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n / kUnit, kUnitsPerTask),
                     [&](const tbb::blocked_range<std::size_t>& r) {
@@ -139,16 +143,27 @@ void TricubicReference::run() {
                     });
 }
 
+void TricubicReference::run() {
+  make_points();
+  keep_points_ = true;
+  pass();
+}
+
 double TricubicReference::rate(int repetitions) {
-  run();  // warm
+  make_points();
+  pass();  // warm
   std::vector<double> rates;
   for (int k = 0; k < repetitions; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    run();
+    pass();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rates.push_back(double(in_.size() / 3) / s);
   }
   std::nth_element(rates.begin(), rates.begin() + rates.size() / 2, rates.end());
+  if (!keep_points_) {
+    std::vector<double>().swap(in_);
+    std::vector<double>().swap(out_);
+  }
   return rates[rates.size() / 2];
 }
 

@@ -17,12 +17,14 @@ namespace ffd::bench {
 
 class TricubicReference {
  public:
-  /// A general-frame degree-3 lattice with every control point displaced by 8% of a cell, and n random points in
-  /// its box (1M; 10k under FFD_BENCH_SMOKE).
+  /// A general-frame degree-3 lattice with every control point displaced by 8% of a cell. Its points are n random
+  /// points in the box (1M; 10k under FFD_BENCH_SMOKE), made when a pass needs them.
   TricubicReference();
-  /// Points/s of the reference now: the median of `repetitions` timed passes over the points.
+  /// Points/s of the reference now: the median of `repetitions` timed passes over the points. The points and their
+  /// images (48 MB) are freed afterwards, unless run() made them, so that they do not count in the peak memory of
+  /// the benchmarks that follow.
   double rate(int repetitions = 7);
-  /// One pass: out = F(in) for the stored points (for checking the reference against the kernel).
+  /// One pass: out = F(in) for the stored points, which stay (for checking the reference against the kernel).
   void run();
   const std::vector<double>& input() const { return in_; }
   const std::vector<double>& output() const { return out_; }
@@ -30,7 +32,10 @@ class TricubicReference {
 
  private:
   std::unique_ptr<kernel::BernsteinLattice> lattice_;
+  void make_points();
+  void pass();
   std::vector<double> in_, out_;
+  bool keep_points_ = false;
   double net_[3 * 64];
   double origin_[3], minv_[9];
 };
