@@ -13,9 +13,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -273,6 +276,79 @@ TEST_CASE("simd: every target's local evaluation and derivatives match the refer
       }
     }
   });
+}
+
+TEST_CASE("simd: every target's fused surface moments match the reference map and derivatives", "[kernel][simd]") {
+  // The sums of each target, to compare the bits of the FMA targets below.
+  std::map<std::string, std::vector<double>> sums;
+  ffd::test::for_each_simd_target([&](const std::string& target) {
+    Rng rng(1105);
+    for (int trial = 0; trial < 8; ++trial) {
+      const BernsteinLattice lat = lattice_of_kind(rng, trial % 2, trial < 4 ? 3 : 5, 0.4);
+      const ReferenceLattice ref(lat);
+      const bz::LaneNet<double> net(lat.degree(), lat.control_points());
+      const double scale = coordinate_scale(lat);
+      // Point counts below, at and past a lane multiple (the core's tail path takes the remainder).
+      const std::size_t n = std::vector<std::size_t>{1, 9, 64, 333}[trial % 4];
+      std::vector<double> s(n), t(n), u(n), w(n), ns(n), nt(n), nu(n);
+      double expected[bz::kSurfaceMoments] = {}, bound[bz::kSurfaceMoments] = {};
+      for (std::size_t q = 0; q < n; ++q) {
+        s[q] = ffd::test::uniform(rng, 0.0, 1.0);
+        t[q] = ffd::test::uniform(rng, 0.0, 1.0);
+        u[q] = ffd::test::uniform(rng, 0.0, 1.0);
+        w[q] = ffd::test::uniform(rng, 0.0, 0.1);
+        ns[q] = ffd::test::uniform(rng, -1.0, 1.0);
+        nt[q] = ffd::test::uniform(rng, -1.0, 1.0);
+        nu[q] = ffd::test::uniform(rng, -1.0, 1.0);
+        const Vec3 stu(s[q], t[q], u[q]);
+        const Vec3 y = ref.map_local(stu);
+        const ffd::test::Mat3 D = ref.local_derivatives(stu);
+        // c = cof(D) N: the image of the scaled normal N (columns of D are dF/ds, dF/dt, dF/du).
+        const Vec3 c = ns[q] * D.col(1).cross(D.col(2)) + nt[q] * D.col(2).cross(D.col(0)) +
+                       nu[q] * D.col(0).cross(D.col(1));
+        const double wq = w[q] * y.dot(c);
+        const double terms[bz::kSurfaceMoments] = {wq,
+                                                   wq * y.x(),
+                                                   wq * y.y(),
+                                                   wq * y.z(),
+                                                   wq * y.x() * y.x(),
+                                                   wq * y.y() * y.y(),
+                                                   wq * y.z() * y.z(),
+                                                   wq * y.x() * y.y(),
+                                                   wq * y.x() * y.z(),
+                                                   wq * y.y() * y.z(),
+                                                   std::abs(wq)};
+        // Rounding scale of each term: |w| |y| |c| times the coordinate scale to the moment's order.
+        const double magnitude = w[q] * y.norm() * c.norm();
+        const int order[bz::kSurfaceMoments] = {0, 1, 1, 1, 2, 2, 2, 2, 2, 2, 0};
+        for (int k = 0; k < bz::kSurfaceMoments; ++k) {
+          expected[k] += terms[k];
+          bound[k] += magnitude * std::pow(scale, order[k]);
+        }
+      }
+      double got[bz::kSurfaceMoments] = {};
+      bz::surface_moments(net.view(), {s.data(), t.data(), u.data(), w.data(), ns.data(), nt.data(), nu.data()}, n,
+                          got);
+      for (int k = 0; k < bz::kSurfaceMoments; ++k) {
+        INFO(target << " trial " << trial << " n " << n << " sum " << k);
+        // Each term carries the rounding of y and D (kMapRel, kDerivRel of the scale) through a product of up to
+        // five factors, and the sums are ordered differently: 1e-12 of the terms' rounding scales.
+        REQUIRE(std::abs(got[k] - expected[k]) <= 1e-12 * bound[k]);
+        sums[target].push_back(got[k]);
+      }
+    }
+  });
+  // AVX2 and AVX-512 run the same fused multiply-adds per point and the same 8 partial sums per moment (4-wide
+  // vectors in pairs, 8-wide alone): a mass result has the same bits on either (the pinned mass tests rely on it).
+  if (sums.count("avx2") && sums.count("avx512")) {
+    const std::vector<double>& a = sums["avx2"];
+    const std::vector<double>& b = sums["avx512"];
+    REQUIRE(a.size() == b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      INFO("sum " << i);
+      REQUIRE(a[i] == b[i]);
+    }
+  }
 }
 
 TEST_CASE("simd: every target's Newton lanes and batch inverse round-trip the reference map", "[kernel][simd]") {

@@ -27,6 +27,8 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 constexpr int kMaxBasis = kMaxDegree + 1;
+// Partial sums per moment of SurfaceMoments, whatever the vector width (a multiple of every target's doubles).
+constexpr std::size_t kSurfaceLanes = 8;
 
 // Number of basis values a degree template needs: kD for a degree fixed at compile time, else the largest degree.
 template <int kD>
@@ -396,6 +398,79 @@ void EvaluateLocal(const NetView<double>& net, const double* s, const double* t,
   });
 }
 
+// ---- Surface moments (mesh mass quadrature) ---------------------------------------------------------------------
+// The divergence-theorem integrand on the image of a surface (docs/design.md §5), fused with the evaluation so that
+// F and dF/dstu stay in registers: with D = dF/dstu and N the piece's scaled normal in stu,
+// c = cof(D) N = N_s (D_t × D_u) + N_t (D_u × D_s) + N_u (D_s × D_t), and wq = w (F · c);
+// acc += [wq, wq F_x, wq F_y, wq F_z, wq F_x², wq F_y², wq F_z², wq F_x F_y, wq F_x F_z, wq F_y F_z, |wq|].
+
+template <int kD, class D>
+HWY_INLINE void surface_moments_vec(D d, const NetView<double>& net, const SurfacePoints& pts, std::size_t at,
+                                    hn::Vec<D>* acc) {
+  using V = hn::Vec<D>;
+  const V vs = hn::LoadU(d, pts.s + at), vt = hn::LoadU(d, pts.t + at), vu = hn::LoadU(d, pts.u + at);
+  V f[3], j[9];
+  eval_lanes<kD, true, false>(d, net, vs, vt, vu, f, f, j);
+  // j[3c + a] = dF_c / dstu_a.
+  const V sx = j[0], sy = j[3], sz = j[6], tx = j[1], ty = j[4], tz = j[7], ux = j[2], uy = j[5], uz = j[8];
+  const V ns = hn::LoadU(d, pts.ns + at), nt = hn::LoadU(d, pts.nt + at), nu = hn::LoadU(d, pts.nu + at);
+  const V c0 = hn::MulAdd(ns, hn::MulSub(ty, uz, hn::Mul(tz, uy)),
+                          hn::MulAdd(nt, hn::MulSub(uy, sz, hn::Mul(uz, sy)), hn::Mul(nu, hn::MulSub(sy, tz, hn::Mul(sz, ty)))));
+  const V c1 = hn::MulAdd(ns, hn::MulSub(tz, ux, hn::Mul(tx, uz)),
+                          hn::MulAdd(nt, hn::MulSub(uz, sx, hn::Mul(ux, sz)), hn::Mul(nu, hn::MulSub(sz, tx, hn::Mul(sx, tz)))));
+  const V c2 = hn::MulAdd(ns, hn::MulSub(tx, uy, hn::Mul(ty, ux)),
+                          hn::MulAdd(nt, hn::MulSub(ux, sy, hn::Mul(uy, sx)), hn::Mul(nu, hn::MulSub(sx, ty, hn::Mul(sy, tx)))));
+  const V wq = hn::Mul(hn::LoadU(d, pts.w + at), hn::MulAdd(f[0], c0, hn::MulAdd(f[1], c1, hn::Mul(f[2], c2))));
+  acc[0] = hn::Add(acc[0], wq);
+  for (int c = 0; c < 3; ++c) acc[1 + c] = hn::MulAdd(wq, f[c], acc[1 + c]);
+  const V wx = hn::Mul(wq, f[0]), wy = hn::Mul(wq, f[1]);
+  acc[4] = hn::MulAdd(wx, f[0], acc[4]);
+  acc[5] = hn::MulAdd(wy, f[1], acc[5]);
+  acc[6] = hn::MulAdd(hn::Mul(wq, f[2]), f[2], acc[6]);
+  acc[7] = hn::MulAdd(wx, f[1], acc[7]);
+  acc[8] = hn::MulAdd(wx, f[2], acc[8]);
+  acc[9] = hn::MulAdd(wy, f[2], acc[9]);
+  acc[10] = hn::Add(acc[10], hn::Abs(wq));
+}
+
+void SurfaceMoments(const NetView<double>& net, const SurfacePoints& pts, std::size_t n, double* acc) {
+  // kSurfaceLanes partial sums per moment on every target (a vector of 8 doubles on AVX-512, two of 4 on AVX2, four
+  // of 2 on SSE4), each point going to partial sum (index mod 8), and the last partial block padded with zero
+  // weights: the sums' rounding, and so every bit of a mass result, do not depend on the vector width.
+  const hn::ScalableTag<double> d;
+  using V = hn::Vec<decltype(d)>;
+  constexpr std::size_t N = hn::MaxLanes(d);  // every x86 and NEON target: 1, 2, 4 or 8, fixed at compile time
+  static_assert(N <= kSurfaceLanes && kSurfaceLanes % N == 0, "the partial sums need a whole number of vectors");
+  constexpr std::size_t kGroups = kSurfaceLanes / N;
+  with_degree(net.l, net.m, net.n, [&](auto degree) HWY_ATTR {
+    constexpr int kD = decltype(degree)::value;
+    V va[kGroups][kSurfaceMoments];
+    for (std::size_t g = 0; g < kGroups; ++g)
+      for (int q = 0; q < kSurfaceMoments; ++q) va[g][q] = hn::Zero(d);
+    const std::size_t whole = n / kSurfaceLanes * kSurfaceLanes;
+    for (std::size_t i = 0; i < whole; i += kSurfaceLanes)
+      for (std::size_t g = 0; g < kGroups; ++g) surface_moments_vec<kD>(d, net, pts, i + g * N, va[g]);
+    if (whole < n) {
+      HWY_ALIGN double pad[7][kSurfaceLanes];
+      const double* src[7] = {pts.s, pts.t, pts.u, pts.w, pts.ns, pts.nt, pts.nu};
+      for (std::size_t j = 0; j < kSurfaceLanes; ++j) {
+        const std::size_t at = whole + j < n ? whole + j : n - 1;
+        for (int a = 0; a < 7; ++a) pad[a][j] = src[a][at];
+        if (whole + j >= n) pad[3][j] = 0.0;  // zero weight: adds exactly 0 to every sum
+      }
+      const SurfacePoints tail{pad[0], pad[1], pad[2], pad[3], pad[4], pad[5], pad[6]};
+      for (std::size_t g = 0; g < kGroups; ++g) surface_moments_vec<kD>(d, net, tail, g * N, va[g]);
+    }
+    HWY_ALIGN double parts[kSurfaceLanes];
+    for (int q = 0; q < kSurfaceMoments; ++q) {
+      for (std::size_t g = 0; g < kGroups; ++g) hn::Store(va[g][q], d, parts + g * N);
+      double sum = 0.0;
+      for (std::size_t j = 0; j < kSurfaceLanes; ++j) sum += parts[j];
+      acc[q] += sum;
+    }
+  });
+}
+
 // ---- Newton lanes (inverse map) ---------------------------------------------------------------------------------
 
 template <int kD, bool kSparse, class D>
@@ -588,6 +663,7 @@ HWY_EXPORT(BindBasesF);
 HWY_EXPORT(ApplyBoundD);
 HWY_EXPORT(ApplyBoundF);
 HWY_EXPORT(EvaluateLocal);
+HWY_EXPORT(SurfaceMoments);
 HWY_EXPORT(NewtonWorld);
 HWY_EXPORT(TargetBit);
 
@@ -781,6 +857,12 @@ void evaluate_local(const NetView<double>& net, const double* s, const double* t
   HWY_DYNAMIC_DISPATCH(EvaluateLocal)(net, s, t, u, n, f, d, stride);
 }
 
+void surface_moments(const NetView<double>& net, const SurfacePoints& points, std::size_t n,
+                     double acc[kSurfaceMoments]) {
+  environment();
+  HWY_DYNAMIC_DISPATCH(SurfaceMoments)(net, points, n, acc);
+}
+
 void newton_world(const NetView<double>& net, const NewtonSettings& settings, const double* y, std::size_t n,
                   double* x, NewtonLane* flag) {
   environment();
@@ -880,12 +962,14 @@ void LaneNet<T>::init(const Frame* frame, const Degree& degree, const std::vecto
     // One cost model, in multiply-adds per point. Full contraction: 3 per control point, per (i,j) row and per i
     // for the value; about twice the first two and four times the last with first derivatives. Displacement
     // form: the basis product and 3 multiply-adds per moved point for the value; 6 products and 12
-    // multiply-adds with derivatives.
+    // multiply-adds with derivatives; plus, for the value, about 2 for the moved point's indices and the
+    // loads of its bases (the full contraction reads them from registers: on AVX-512 the degree-1 map with all
+    // 8 points moved ran at half the speed in the displacement form).
     const double rows = double(l + 1) * (m + 1), planes = double(l + 1);
     const double full_value = 3.0 * (double(np) + rows + planes);
     const double full_first = 3.0 * (2.0 * double(np) + 3.0 * rows + 4.0 * planes);
     const double moved = double(view_.moved);
-    view_.sparse_value = 5.0 * moved < full_value;
+    view_.sparse_value = 7.0 * moved < full_value;
     view_.sparse_first = 18.0 * moved < full_first;
   }
   point_view();

@@ -374,6 +374,10 @@ void check_pinned(const ffd::solids::MeshMassReport& rep, const std::vector<doub
 // only bound the error). Set when the mass code was one file; the exact path's values moved in the last bits (below
 // 1e-17 absolute, under one ulp of the inertia's scale) when it took the stage's own control net instead of
 // interpolating the map at Chebyshev nodes, whose rounding those bits were. The adaptive path's did not move.
+// Both moved again in the last bits (below 1e-16 relative) when the exact path's integrand moved into the evaluation
+// core (8 partial sums per moment in a new order, the same on AVX2 and AVX-512: tests/kernel/simd_test.cpp) and the
+// degree-1 map of the adaptive path's global trilinear stages took the full contraction instead of the displacement
+// form. The pins hold on the fused multiply-add targets (AVX2, AVX-512); SSE4 and the baseline round differently.
 TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids][mesh_mass][pinned]") {
   SECTION("exact path: a box crossing the faces of a local tricubic lattice") {
     ffd::test::Rng rng(7771);
@@ -383,8 +387,8 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
                                           one_stage(lat), MassOptions{});
     REQUIRE(rep.exact);
     check_pinned(rep, {0x1.58e403eefc5cp+1, -0x1.68851ef32f28dp-2, 0x1.33fd1c86d42efp-1, -0x1.cd172227314ep-2,
-                          0x1.e8ed93e8dead6p-1, 0x1.84115b0fc469ap-1, 0x1.e711f92aaf438p-1, -0x1.10727012f5fcp-9,
-                          0x1.83ade5b95adfcp-11, -0x1.772b34bd83686p-13, 0x1.0275c88a1e20cp-48});
+                          0x1.e8ed93e8dead6p-1, 0x1.84115b0fc469ap-1, 0x1.e711f92aaf438p-1, -0x1.10727012f5fbep-9,
+                          0x1.83ade5b95adfcp-11, -0x1.772b34bd8364bp-13, 0x1.0275c88a1e20cp-48});
   }
   SECTION("exact path, degree-adaptive rules: a sphere inside a rotated local tricubic lattice") {
     ffd::test::Rng rng(4242);
@@ -394,8 +398,8 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
     const auto rep = mesh_mass_properties(ffd::solids::sphere_mesh(Vec3(0.2, -0.1, 0.1), 1.2, 2), stack, MassOptions{});
     REQUIRE(rep.exact);
     check_pinned(rep, {0x1.c1d9e934fae3bp+2, 0x1.a91e47918b6e9p-3, -0x1.625b74a4b24bap-4, 0x1.208e79dd12cf3p-3,
-                          0x1.00892c11efadap+2, 0x1.f988940becee1p+1, 0x1.fa59e92b66464p+1, 0x1.478f2e2bded17p-8,
-                          0x1.32b7d6b4a2b2ep-6, 0x1.2478e7b4ebf74p-6, 0x1.8ceb434cf4cffp-48});
+                          0x1.00892c11efadap+2, 0x1.f988940becee1p+1, 0x1.fa59e92b66464p+1, 0x1.478f2e2bded05p-8,
+                          0x1.32b7d6b4a2b34p-6, 0x1.2478e7b4ebf7p-6, 0x1.8ceb434cf4cfep-48});
   }
   SECTION("adaptive path: two global trilinear stages") {
     ffd::test::Rng rng(31337);
@@ -407,9 +411,9 @@ TEST_CASE("mesh_mass: pinned results of the exact and adaptive paths", "[solids]
     const auto rep = mesh_mass_properties(ffd::solids::box_mesh({-1.0, -1.1, -0.9}, {1.1, 0.9, 1.0}, 1), stack,
                                           MassOptions{});
     REQUIRE_FALSE(rep.exact);
-    check_pinned(rep, {0x1.05a0e40be82b2p+3, 0x1.44f2a19468402p-2, 0x1.911d59af85fap-4, -0x1.54b37fac16708p-4,
-                          0x1.64067c56bc286p+2, 0x1.5d484ba0b17dp+2, 0x1.686cfd44c099ep+2, -0x1.af541c307e3dcp-3,
-                          -0x1.7fc1e78823a99p-6, -0x1.4cfbdffde87c8p-4, 0x1.97fdda05ccc85p-48});
+    check_pinned(rep, {0x1.05a0e40be82b2p+3, 0x1.44f2a19468401p-2, 0x1.911d59af85fap-4, -0x1.54b37fac16707p-4,
+                          0x1.64067c56bc286p+2, 0x1.5d484ba0b17dp+2, 0x1.686cfd44c099ep+2, -0x1.af541c307e3dap-3,
+                          -0x1.7fc1e78823a6dp-6, -0x1.4cfbdffde87d2p-4, 0x1.97fdda05ccc85p-48});
   }
 }
 

@@ -27,67 +27,24 @@ struct ExactContext {
   std::array<const TriangleRule*, kMaxTriangleRuleDegree + 1> rules{};
 };
 
-// Point buffer of the lattice part, evaluated in batches; y~ and its derivatives land in f and d.
+// Point buffer of the lattice part, handed to the evaluation core's fused surface moments in batches.
 struct Batch {
   std::vector<double> s, t, u, w, ns, nt, nu;
-  std::vector<double> f, d;  // 3 and 9 rows of `stride` values
   int n = 0;
-  int capacity = 0;  // points gathered before an evaluation; the arrays hold kLanes more for padding
-  std::size_t stride = 0;
+  int capacity = 0;  // points gathered before an evaluation
   explicit Batch(int largest_rule) : capacity(std::max(kBatch, largest_rule)) {
-    stride = static_cast<std::size_t>(capacity + kLanes);
-    for (auto* v : {&s, &t, &u, &w, &ns, &nt, &nu}) v->resize(stride);
-    f.resize(3 * stride);
-    d.resize(9 * stride);
+    for (auto* v : {&s, &t, &u, &w, &ns, &nt, &nu}) v->resize(static_cast<std::size_t>(capacity));
   }
 };
 
 void flush(const LocalPolynomial& lp, Batch& b, Sums& sums) {
   if (b.n == 0) return;
-  // Pad to a whole number of kLanes with zero-weight copies of the last point.
-  const int padded = (b.n + kLanes - 1) / kLanes * kLanes;
-  for (int i = b.n; i < padded; ++i) {
-    b.s[i] = b.s[b.n - 1];
-    b.t[i] = b.t[b.n - 1];
-    b.u[i] = b.u[b.n - 1];
-    b.w[i] = 0.0;
-    b.ns[i] = b.nt[i] = b.nu[i] = 0.0;
-  }
-  lp.eval(b.s.data(), b.t.data(), b.u.data(), static_cast<std::size_t>(padded), b.f.data(), b.d.data(), b.stride);
-  const std::size_t S = b.stride;
-  const double* Y = b.f.data();
-  const double* D = b.d.data();  // D[(3c + a) S + p] = dy~_c / dsigma_a
-  double acc[11][kLanes] = {};
-  for (int base = 0; base < padded; base += kLanes) {
-    for (int l = 0; l < kLanes; ++l) {
-      const int p = base + l;
-      const double sx = D[0 * S + p], sy = D[3 * S + p], sz = D[6 * S + p];
-      const double tx = D[1 * S + p], ty = D[4 * S + p], tz = D[7 * S + p];
-      const double ux = D[2 * S + p], uy = D[5 * S + p], uz = D[8 * S + p];
-      const double ns = b.ns[p], nt = b.nt[p], nu = b.nu[p];
-      // c = ns (Dt × Du) + nt (Du × Ds) + nu (Ds × Dt) = cof(D) N_sigma = y_a × y_b.
-      const double c0 = ns * (ty * uz - tz * uy) + nt * (uy * sz - uz * sy) + nu * (sy * tz - sz * ty);
-      const double c1 = ns * (tz * ux - tx * uz) + nt * (uz * sx - ux * sz) + nu * (sz * tx - sx * tz);
-      const double c2 = ns * (tx * uy - ty * ux) + nt * (ux * sy - uy * sx) + nu * (sx * ty - sy * tx);
-      const double yx = Y[p], yy = Y[S + p], yz = Y[2 * S + p];
-      const double wq = b.w[p] * (yx * c0 + yy * c1 + yz * c2);
-      acc[0][l] += wq;
-      acc[1][l] += wq * yx;
-      acc[2][l] += wq * yy;
-      acc[3][l] += wq * yz;
-      acc[4][l] += wq * yx * yx;
-      acc[5][l] += wq * yy * yy;
-      acc[6][l] += wq * yz * yz;
-      acc[7][l] += wq * yx * yy;
-      acc[8][l] += wq * yx * yz;
-      acc[9][l] += wq * yy * yz;
-      acc[10][l] += std::abs(wq);
-    }
-  }
+  double acc[kernel::bernstein::kSurfaceMoments] = {};
+  lp.surface_moments({b.s.data(), b.t.data(), b.u.data(), b.w.data(), b.ns.data(), b.nt.data(), b.nu.data()},
+                     static_cast<std::size_t>(b.n), acc);
   Sums part;
-  for (int q = 0; q < 10; ++q)
-    for (int l = 0; l < kLanes; ++l) part.m[q] += acc[q][l];
-  for (int l = 0; l < kLanes; ++l) part.abs_v += acc[10][l];
+  for (int q = 0; q < 10; ++q) part.m[q] = acc[q];
+  part.abs_v = acc[10];
   sums.add(part);
   sums.points += b.n;
   b.n = 0;

@@ -47,6 +47,12 @@ class LocalPolynomial {
             std::size_t stride) const {
     kernel::bernstein::evaluate_local(lane_net_.view(), s, t, u, n, f, d, stride);
   }
+  // The divergence-theorem sums of y~ over n quadrature points (kernel::bernstein::surface_moments: points in
+  // sigma, weights, the piece's scaled normal in sigma). Called from TBB workers: read-only.
+  void surface_moments(const kernel::bernstein::SurfacePoints& points, std::size_t n,
+                       double acc[kernel::bernstein::kSurfaceMoments]) const {
+    kernel::bernstein::surface_moments(lane_net_.view(), points, n, acc);
+  }
 
  private:
   void compute_thresholds();

@@ -121,6 +121,20 @@ void apply_bound(const NetView<T>& net, const T* bases, const T* rest, std::size
 void evaluate_local(const NetView<double>& net, const double* s, const double* t, const double* u, std::size_t n,
                     double* f, double* d, std::size_t stride);
 
+/// Quadrature points on a surface piece in local coordinates, as arrays of n values: stu, the weights w and the
+/// piece's scaled normal (ns, nt, nu) in stu (for a flat piece, the cross product of its stu edge vectors).
+struct SurfacePoints {
+  const double *s, *t, *u, *w, *ns, *nt, *nu;
+};
+/// Number of sums surface_moments accumulates.
+constexpr int kSurfaceMoments = 11;
+/// The divergence-theorem sums of the image F(piece) (mesh mass quadrature, docs/design.md §5), with c the image's
+/// scaled normal cof(dF/dstu) N and wq = w (F · c) per point: adds to acc the sums over the points of
+/// [wq, wq F_x, wq F_y, wq F_z, wq F_x², wq F_y², wq F_z², wq F_x F_y, wq F_x F_z, wq F_y F_z, |wq|]. Dense
+/// contraction (nets without a frame), vectorised, F and its derivatives never leave the registers.
+void surface_moments(const NetView<double>& net, const SurfacePoints& points, std::size_t n,
+                     double acc[kSurfaceMoments]);
+
 /// Outcome of the vectorised Newton iteration for one point.
 enum class NewtonLane : std::uint8_t {
   Converged,  ///< residual within tolerance with stu in the box (plus slack): x written
