@@ -1,6 +1,7 @@
-// The stage interface of a deformation stack (docs/design.md §1): every stage type — Bernstein lattice now,
-// twist/taper/bend, RBF, skinning later — offers the same four things: forward map, Jacobian, inverse and
-// a validity certificate. Warping, classification and mass properties talk to this interface only.
+// The stage interface of a deformation stack (docs/design.md §1): every stage type — the Bernstein lattice, the
+// procedural twist/taper/bend/stretch, RBF and skinning later — offers the same four things: forward map,
+// Jacobian, inverse and a validity certificate. Warping, classification and mass properties talk to this
+// interface only.
 //
 // Coordinates: a stage maps its input space ("world" of that stage) to its output space, model units.
 #pragma once
@@ -123,6 +124,12 @@ struct PolynomialPiece {
   std::vector<Vec3> net;
 };
 
+/// A plane {x : normal·x = offset} in a stage's input space (world units; `normal` unit length).
+struct Plane {
+  Vec3 normal = Vec3::UnitZ();
+  double offset = 0.0;
+};
+
 /// A stage type implements the map, its Jacobian, the one-point inverse, every preimage, the certificate, its
 /// region, globality and a Lipschitz bound (kernel/stages/<type>/, docs/design.md §7); the batch paths, the float
 /// map and the diameter have generic defaults that a stage overrides where it has a faster way. Every method is
@@ -131,7 +138,7 @@ class Stage {
  public:
   virtual ~Stage() = default;
 
-  /// Stage type as spelled in the stack file ("bernstein", later "twist", ...).
+  /// Stage type as spelled in the stack file ("bernstein", "twist", "taper", "bend", "stretch").
   virtual std::string_view type() const = 0;
   /// User-facing name (may be empty).
   virtual const std::string& name() const = 0;
@@ -171,7 +178,9 @@ class Stage {
   /// True when the stage moves the boundary of its region (a global lattice): the solid it acts on
   /// must lie strictly inside `region()`, or the result tears.
   virtual bool is_global() const = 0;
-  /// The region where the stage differs from the identity, in its input space.
+  /// The region where the stage differs from the identity, in its input space. A procedural stage (twist, taper,
+  /// bend, stretch) returns the slab between its trim planes (ffd/kernel/axial.hpp, slab_region): beyond it the map
+  /// is the identity on one side and the end plane's motion on the other.
   virtual Frame region() const = 0;
   /// Diameter of the region, world units (scale for tolerances). The default: region().diameter().
   virtual double diameter() const { return region().diameter(); }
@@ -181,6 +190,21 @@ class Stage {
   virtual double lipschitz_bound() const = 0;
   /// For polynomial stages, the piece description used by exact quadrature; nullopt otherwise.
   virtual std::optional<PolynomialPiece> polynomial_piece() const { return std::nullopt; }
+
+  /// Planes of the input space across which the Jacobian may jump (a linear profile's trim planes): the adaptive
+  /// mass path splits triangles along those of the first stage and subdivides where later ones cut. Default: none.
+  virtual std::vector<Plane> kink_planes() const { return {}; }
+  /// True when the certificate depends on where the solid lies (a bend is valid only on the near side of its
+  /// centre of curvature): certify() alone cannot say valid, certify_within(box) can. Default false.
+  virtual bool needs_solid() const { return false; }
+  /// The certificate for inputs inside `box` (a parallelepiped of the input space containing the solid's image
+  /// there). Default: certify(options).
+  virtual ValidityReport certify_within(const Frame& box, const CertifyOptions& options = {}) const {
+    return certify(options);
+  }
+  /// An upper bound of the Lipschitz constant |F(a) - F(b)| / |a - b| over a, b in `box` (a parallelepiped of the
+  /// input space). Default: lipschitz_bound().
+  virtual double lipschitz_bound_within(const Frame& box) const { return lipschitz_bound(); }
 
   virtual std::unique_ptr<Stage> clone() const = 0;
 };
