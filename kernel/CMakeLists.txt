@@ -1,15 +1,17 @@
 # ffd_kernel: pure math (Eigen + TBB + Highway). It links neither CGAL nor OpenVDB and gets none of their include
 # paths, so a stray include fails to build. No -frounding-math here.
 #   include/ffd/kernel/   the stage interface, the stack, the generic Newton inverse, progress, the Bernstein basis
-#                         and evaluation core
+#                         and evaluation core, the axial frame and trim profile of the procedural stages
 #   src/                  their code; src/bernstein/eval.cpp is the one evaluation core (docs/simd.md)
-#   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice)
+#   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice;
+#                         twist, taper, bend, stretch: the procedural stages)
 add_library(ffd_kernel STATIC
   src/types.cpp
   src/stage.cpp
   src/stack.cpp
   src/newton.cpp
   src/quadrature.cpp
+  src/axial.cpp
   src/bernstein/basis.cpp
   src/bernstein/eval.cpp
 )
