@@ -27,3 +27,6 @@ set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-
 
 # Stage types: each folder adds its sources and public headers to ffd_kernel (a new type is one more line).
 add_subdirectory(stages/bernstein)
+add_subdirectory(stages/twist)
+add_subdirectory(stages/taper)
+add_subdirectory(stages/stretch)
