@@ -29,4 +29,5 @@ set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-
 add_subdirectory(stages/bernstein)
 add_subdirectory(stages/twist)
 add_subdirectory(stages/taper)
+add_subdirectory(stages/bend)
 add_subdirectory(stages/stretch)
