@@ -22,10 +22,12 @@ AxialFrame::AxialFrame(const Vec3& origin, const Vec3& axis, const Vec3& toward)
     : origin_(origin), given_axis_(axis), given_toward_(toward) {
   if (!origin.allFinite() || !axis.allFinite() || !toward.allFinite())
     throw InvalidArgument("axial frame: origin, axis and toward must be finite");
-  const double na = axis.norm(), nt = toward.norm();
-  if (!(na > 0.0) || !std::isfinite(na)) throw InvalidArgument("axial frame: the axis " + vec_string(axis) + " is zero");
-  if (!(nt > 0.0) || !std::isfinite(nt))
-    throw InvalidArgument("axial frame: toward " + vec_string(toward) + " is zero");
+  // stableNorm: components near the largest double have a finite length that the plain norm overflows.
+  const double na = axis.stableNorm(), nt = toward.stableNorm();
+  if (!(na > 0.0)) throw InvalidArgument("axial frame: the axis " + vec_string(axis) + " is zero");
+  if (!(nt > 0.0)) throw InvalidArgument("axial frame: toward " + vec_string(toward) + " is zero");
+  if (!std::isfinite(na) || !std::isfinite(nt))
+    throw InvalidArgument("axial frame: the axis and toward must have a finite length");
   z_ = axis / na;
   const Vec3 t = toward / nt;
   // |sin| of the angle between the two directions; below the threshold `toward` gives no direction across the axis.
@@ -55,6 +57,12 @@ TrimProfile::TrimProfile(double a, double b, ProfileKind kind) : a_(a), b_(b), l
     std::ostringstream os;
     os.precision(17);
     os << "trim profile: the range [" << a << ", " << b << "] needs a < b";
+    throw InvalidArgument(os.str());
+  }
+  if (!(std::abs(a) <= kMaxCoordinate && std::abs(b) <= kMaxCoordinate)) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "trim profile: the range [" << a << ", " << b << "] goes beyond ±" << kMaxCoordinate << " model units";
     throw InvalidArgument(os.str());
   }
 }

@@ -69,8 +69,12 @@ std::string_view to_string(ProfileKind kind);
 /// t = (z - a) / (b - a) in between p = t (linear) or 3t² - 2t³ (smooth).
 class TrimProfile {
  public:
-  /// Throws InvalidArgument unless a and b are finite and a < b (and b - a is finite).
+  /// Throws InvalidArgument unless a < b and both lie within ±kMaxCoordinate.
   TrimProfile(double a, double b, ProfileKind kind);
+
+  /// The largest |a|, |b| accepted, model units: a guard that keeps the slab's region (slab_region) and the
+  /// stages' arithmetic finite.
+  static constexpr double kMaxCoordinate = 1e15;
 
   double a() const { return a_; }
   double b() const { return b_; }
