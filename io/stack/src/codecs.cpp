@@ -5,10 +5,14 @@
 namespace ffd::io::detail {
 
 StageCodec bernstein_codec();
+StageCodec twist_codec();
+StageCodec taper_codec();
+StageCodec bend_codec();
+StageCodec stretch_codec();
 
 const std::vector<StageCodec>& stage_codecs() {
   static const std::vector<StageCodec> codecs{
-      bernstein_codec(),
+      bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(),
   };
   return codecs;
 }
