@@ -143,10 +143,10 @@ ValidityReport BendStage::certify_within(const Frame& box, const CertifyOptions&
   const double za = std::max(z_lo, a), zb = std::min(z_hi, b);
   std::ostringstream detail;
   detail.precision(6);
-  if (!(za <= zb)) {
+  if (!(za < zb)) {
     r.verdict = Verdict::Valid;
     r.rule = "bend_tail_only";
-    r.detail = z_hi < a ? "the box lies below the slab, where the bend is the identity"
+    r.detail = z_hi <= a ? "the box lies below the slab, where the bend is the identity"
                         : "the box lies above the slab, where the bend is a rigid motion";
     r.min_det_lower_bound = 1.0 - kProceduralBoundSlack;
     r.min_det_found = 1.0;
