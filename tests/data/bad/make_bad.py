@@ -409,6 +409,63 @@ def stack_text(stages, **top):
     return json.dumps(d, indent=1) + "\n"
 
 
+def procedural(type_, **extra):
+    """A valid procedural stage (docs/stack-format.md "Procedural stages") with fields replaced or added by extra."""
+    own = {"twist": {"angle_degrees": 90}, "bend": {"angle_degrees": 90}, "taper": {"scale": 0.5},
+           "stretch": {"factor": 2}}[type_]
+    s = {"type": type_, "origin": [0, 0, 0], "axis": [0, 0, 1], "toward": [1, 0, 0], "range": [0, 1]}
+    s.update(own)
+    s.update(extra)
+    return s
+
+
+def line_of(text, needle):
+    """':LINE: ' of the first line holding needle (messages start 'FILE:LINE: ')."""
+    return ":%d: " % (text[: text.index(needle)].count("\n") + 1)
+
+
+def procedural_cases():
+    """Malformed procedural stages: each refusal names the field and its line."""
+    def bad(name, stage, key, expect):
+        t = stack_text([stage])
+        case(name, t, "check {file}", expect + [line_of(t, '"%s"' % key)], category="stack")
+
+    bad("stack_twist_parallel_toward.json", procedural("twist", toward=[0, 0, 2]), "toward",
+        ["stages[0].toward [0.0, 0.0, 2.0] is parallel to stages[0].axis"])
+    bad("stack_bend_zero_axis.json", procedural("bend", axis=[0, 0, 0]), "axis", ["stages[0].axis is the zero vector"])
+    bad("stack_taper_range_reversed.json", procedural("taper", range=[2, 1]), "range",
+        ["stages[0].range is [2.0, 1.0]: it needs a < b"])
+    bad("stack_taper_scale_zero.json", procedural("taper", scale=0), "scale", ["stages[0].scale is 0.0, must be > 0"])
+    bad("stack_taper_scale_negative.json", procedural("taper", scale=-1), "scale", ["stages[0].scale is -1.0, must be > 0"])
+    bad("stack_stretch_factor_negative.json", procedural("stretch", factor=-2), "factor",
+        ["stages[0].factor is -2.0, must be > 0"])
+    bad("stack_stretch_volume_smooth_low.json", procedural("stretch", factor=0.3, profile="smooth", preserve_volume=True),
+        "factor", ["stages[0].factor is 0.3: with preserve_volume and the smooth profile it must be > 1/3"])
+    bad("stack_bend_unknown_profile.json", procedural("bend", profile="cubic"), "profile",
+        ["stages[0].profile \"cubic\" is not a profile"])
+    bad("stack_taper_unknown_directions.json", procedural("taper", directions="sideways"), "directions",
+        ["stages[0].directions \"sideways\" is not a taper direction"])
+    bad("stack_stretch_unknown_field.json", procedural("stretch", angle_degrees=30), "angle_degrees",
+        ["unknown field stages[0].angle_degrees"])
+    bad("stack_bend_angle_huge.json", procedural("bend", angle_degrees=40000), "angle_degrees",
+        ["stages[0].angle_degrees is 40000.0, beyond the reader's limit of ±36000 degrees"])
+    s = procedural("twist")
+    del s["angle_degrees"]
+    case("stack_twist_missing_angle.json", stack_text([s]), "check {file}", ["missing field stages[0].angle_degrees"])
+    good = stack_text([procedural("twist", angle_degrees=12345)])
+    t = good.replace('"angle_degrees": 12345', '"angle_degrees": 1e999', 1)
+    assert t != good
+    case("stack_twist_angle_overflow.json", t, "check {file}",
+         ["stages[0].angle_degrees is not a finite number", "overflows", line_of(t, '"angle_degrees"')])
+    t = good.replace('"angle_degrees": 12345', '"angle_degrees": NaN', 1)
+    case("stack_twist_angle_nan.json", t, "check {file}", ["invalid JSON", line_of(t, '"angle_degrees"')])
+    # Well-formed but not valid: a smooth stretch by 0.2 folds the slab; a bend needs the solid to decide.
+    case("stack_stretch_fold.json", stack_text([procedural("stretch", factor=0.2, profile="smooth")]), "check {file}",
+         ["not certified valid", "stage 0: fold at (", "stretch_closed_form"], code=3, stdout=True, category="stackresult")
+    case("stack_bend_needs_solid.json", stack_text([procedural("bend")]), "check {file}",
+         ["not certified valid", "stage 0: undecided", "bend_needs_solid"], code=3, stdout=True, category="stackresult")
+
+
 def stack_cases():
     good = stack_text([stage()])
     write("good/stack.json", good)
@@ -445,8 +502,8 @@ def stack_cases():
     s["axes"] = s["axes"][:2]
     case("stack_two_axes.json", stack_text([s]), "check {file}", ["stages[0].axes has 2 entries, expected 3"])
     s = stage()
-    s["type"] = "twist"
-    case("stack_unknown_type.json", stack_text([s]), "check {file}", ["stages[0].type \"twist\" is not a stage type"])
+    s["type"] = "wibble"
+    case("stack_unknown_type.json", stack_text([s]), "check {file}", ["stages[0].type \"wibble\" is not a stage type"])
     case("stack_degree_zero.json", stack_text([stage(degree=(1, 0, 1))]), "check {file}", ["stages[0].degree[1] is 0, must be between 1 and 12"])
     case("stack_degree_13.json", stack_text([stage(degree=(13, 1, 1))]), "check {file}", ["stages[0].degree[0] is 13, must be between 1 and 12"])
     s = stage()
@@ -572,7 +629,9 @@ def command_cases():
         ("off_nan.off", "lattice fit {file} --degree 2 2 2 -o {out}.json", [":8: ", "non-finite coordinate 'nan' (vertex 5)"], "off"),
         ("stl_bin_truncated_mid.stl", "check {good_stack} --solid {file}", ["triangle 5 is incomplete"], "stl"),
         ("stack_degree_13.json", "inverse {file} {good_points}", ["stages[0].degree[0] is 13"], "stack"),
-        ("stack_unknown_type.json", "mass {good_mesh} --stack {file}", ["stages[0].type \"twist\""], "stack"),
+        ("stack_unknown_type.json", "mass {good_mesh} --stack {file}", ["stages[0].type \"wibble\""], "stack"),
+        ("stack_twist_parallel_toward.json", "map {file} {good_points}", ["stages[0].toward", "parallel"], "stack"),
+        ("stack_taper_scale_zero.json", "warp {good_mesh} {out}.stl --stack {file}", ["stages[0].scale is 0.0"], "stack"),
         ("stack_wrong_count.json", "classify {good_mesh} {good_points} --stack {file}", ["has 7 entries, expected 8"], "stack"),
         ("implicit_negative_radius.json", "lattice fit {file} --degree 1 1 1", ["solid (sphere)", "radius"], "implicit"),
         ("ply_nan.ply", "warp {file} {out}.ply --stack {good_stack}", [":16: ", "vertex 6", "non-finite value 'nan'"], "ply"),
@@ -588,6 +647,7 @@ def main():
             os.remove(os.path.join(HERE, name))
     mesh_cases()
     stack_cases()
+    procedural_cases()
     points_cases()
     implicit_cases()
     vdb_cases()

@@ -345,3 +345,18 @@ TEST_CASE("stack_json: refuses malformed procedural fields, naming the field and
   text = two.dump(2);
   check_refusal(text, "stages[1].scale is -3.0, must be > 0", line_of(text, "\"scale\""));
 }
+
+TEST_CASE("stack_json: the procedural fuzz seeds are valid stacks that round-trip", "[io][stack_json][procedural]") {
+  // What fuzz/fuzz_stack_json.cpp asks of every accepted input, on the seeds that bring the four codecs to it.
+  const std::string dir = std::string(FFD_TEST_DATA_DIR) + "/../../fuzz/seeds/stack/";
+  for (const char* seed : {"twist.json", "taper.json", "bend.json", "stretch.json"}) {
+    INFO(seed);
+    const DeformationStack stack = ffd::io::read_stack(dir + seed);
+    REQUIRE(stack.size() >= 1);
+    CHECK(std::string(stack.stage(0).type()) + ".json" == seed);
+    const std::string written = ffd::io::stack_to_json(stack);
+    CHECK(ffd::io::stack_to_json(ffd::io::parse_stack(written, "again")) == written);
+    for (std::size_t i = 0; i < stack.size(); ++i)
+      CHECK(stack.map(stack.stage(i).region().to_world(Vec3::Constant(0.5))).allFinite());
+  }
+}
