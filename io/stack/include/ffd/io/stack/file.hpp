@@ -4,7 +4,8 @@
 // index ("stages[1].displacements has 63 entries, expected 64 for degree [3,3,3]") and the line it is on:
 // unknown `format` or `version`, unknown or duplicate fields, wrong array lengths, numbers a double cannot
 // hold, a degenerate frame, a degree outside 1..kernel::kMaxDegree, both or neither of `control_points` /
-// `displacements`, a stage type it does not know, and JSON syntax errors (with line and column).
+// `displacements`, a procedural stage's malformed field (a toward parallel to its axis, an empty range, a scale or
+// factor <= 0, an unknown profile), a stage type it does not know, and JSON syntax errors (with line and column).
 // The writer emits `control_points` with shortest round-trip decimal numbers: write then read gives back the
 // same doubles bit for bit.
 #pragma once
