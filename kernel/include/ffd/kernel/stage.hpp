@@ -191,8 +191,10 @@ class Stage {
   /// For polynomial stages, the piece description used by exact quadrature; nullopt otherwise.
   virtual std::optional<PolynomialPiece> polynomial_piece() const { return std::nullopt; }
 
-  /// Planes of the input space across which the Jacobian may jump (a linear profile's trim planes): the adaptive
-  /// mass path splits triangles along those of the first stage and subdivides where later ones cut. Default: none.
+  /// Planes of the input space across which the map is not smooth: its Jacobian jumps (a linear profile's trim
+  /// planes) or the Jacobian's derivatives do (a smooth profile's, C1 there). The adaptive mass path splits triangles
+  /// along those of the first stage and subdivides where later ones cut: quadrature converges slowly across either.
+  /// Default: none.
   virtual std::vector<Plane> kink_planes() const { return {}; }
   /// True when the certificate depends on where the solid lies (a bend is valid only on the near side of its
   /// centre of curvature): certify() alone cannot say valid, certify_within(box) can. Default false.
@@ -205,6 +207,11 @@ class Stage {
   /// An upper bound of the Lipschitz constant |F(a) - F(b)| / |a - b| over a, b in `box` (a parallelepiped of the
   /// input space). Default: lipschitz_bound().
   virtual double lipschitz_bound_within(const Frame& box) const { return lipschitz_bound(); }
+  /// Outside region() every stage is affine: the identity for lattices, the identity or the end plane's rigid motion
+  /// or scaling for the tails of a procedural stage. The Lipschitz constant of that affine part (the largest over
+  /// the pieces outside the region): check_solid_fits multiplies it into the bound of items that stay outside.
+  /// Default: 1 (identity or rigid).
+  virtual double lipschitz_outside_region() const { return 1.0; }
 
   virtual std::unique_ptr<Stage> clone() const = 0;
 };
