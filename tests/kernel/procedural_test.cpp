@@ -761,14 +761,11 @@ TEST_CASE("procedural: region, diameter, kink planes and the rest of the interfa
       CHECK(region.to_local(f.to_world(Vec3(0, 0, -1.0))).z() == Approx(0.0).margin(1e-15));
       CHECK(region.to_local(f.to_world(Vec3(0, 0, 2.0))).z() == Approx(1.0));
       CHECK(region.to_local(f.to_world(Vec3(2999, -2999, 0.5))).x() == Approx(1.0).epsilon(1e-3));
+      // Both profiles: the Jacobian jumps at a linear profile's planes, its derivatives at a smooth one's.
       const auto planes = s.kink_planes();
-      if (kind == ProfileKind::Linear) {
-        REQUIRE(planes.size() == 2);
-        CHECK(planes[0].normal.dot(f.to_world(Vec3(5, -4, -1.0))) == Approx(planes[0].offset));
-        CHECK(planes[1].normal.dot(f.to_world(Vec3(-3, 7, 2.0))) == Approx(planes[1].offset));
-      } else {
-        CHECK(planes.empty());
-      }
+      REQUIRE(planes.size() == 2);
+      CHECK(planes[0].normal.dot(f.to_world(Vec3(5, -4, -1.0))) == Approx(planes[0].offset));
+      CHECK(planes[1].normal.dot(f.to_world(Vec3(-3, 7, 2.0))) == Approx(planes[1].offset));
       auto copy = s.clone();
       const Vec3 x(1.3, 2.7, 4.1);
       CHECK(copy->map(x) == s.map(x));

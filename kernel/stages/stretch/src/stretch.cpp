@@ -289,7 +289,7 @@ double StretchStage::lipschitz_bound_within(const Frame& box) const {
 }
 
 std::vector<Plane> StretchStage::kink_planes() const {
-  if (factor_ == 1.0 || (profile_.kind() == ProfileKind::Smooth && !preserve_volume_)) return {};
+  if (factor_ == 1.0) return {};  // the identity
   return trim_planes(frame_, profile_);
 }
 

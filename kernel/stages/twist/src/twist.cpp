@@ -107,7 +107,7 @@ double TwistStage::lipschitz_bound_within(const Frame& box) const {
 }
 
 std::vector<Plane> TwistStage::kink_planes() const {
-  if (profile_.kind() == ProfileKind::Smooth || theta_ == 0.0) return {};
+  if (theta_ == 0.0) return {};  // the identity (twist, bend) or a map without kinks
   return trim_planes(frame_, profile_);
 }
 
