@@ -120,6 +120,29 @@ void check_triangle(const kernel::DeformationStack& stack, std::size_t k, double
   for (int q = 0; q < 4 && !out.outside; ++q) check_triangle(stack, k, L, margin, cx[q], cy[q], depth + 1, budget, out);
 }
 
+/// The smallest box with the directions of `orient`'s axes that holds every point within `margin` of `points`.
+kernel::Frame oriented_bounds(const kernel::Frame& orient, const std::vector<Vec3>& points, double margin) {
+  Mat3 U = orient.axes();
+  for (int k = 0; k < 3; ++k) U.col(k).normalize();
+  const Mat3 Ui = U.inverse();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : points) {
+    const Vec3 c = Ui * p;
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  for (int k = 0; k < 3; ++k) {
+    // A point of the ball of radius `margin` moves coordinate k by at most |row k of U^-1| margin.
+    const double m = Ui.row(k).norm() * margin;
+    lo[k] -= m;
+    hi[k] += m;
+    // Never a flat box (the points of a planar solid with no margin): a relative sliver.
+    const double floor = 1e-9 * (1.0 + std::abs(lo[k]) + std::abs(hi[k]));
+    if (hi[k] - lo[k] < floor) hi[k] = lo[k] + floor;
+  }
+  return kernel::Frame(U * lo, U * (hi - lo).asDiagonal());
+}
+
 }  // namespace
 
 std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::DeformationStack& stack) {
@@ -179,12 +202,27 @@ std::vector<StageFit> check_solid_fits(const HullCover& cover, const kernel::Def
       f.witness = total.witness;
       f.margin = total.margin;
     }
+    double L = st.lipschitz_bound();
+    if (st.needs_solid() || !std::isfinite(L)) {
+      // A triangle still flat (lip 0: affine so far) lies in the hull of its vertices' images; any other item within
+      // max(lip, 1) reach(i) of its anchor's image (a vertex's, for a triangle; the sample's, for a point cover).
+      double margin = 0.0;
+      for (std::size_t i = 0; i < items; ++i)
+        if (!mesh || lip[i] > 0.0) margin = std::max(margin, std::max(lip[i], 1.0) * reach(i));
+      f.domain = oriented_bounds(st.region(), images, margin);
+      if (!std::isfinite(L)) L = st.lipschitz_bound_within(*f.domain);
+    }
     fits.push_back(f);
-    const double L = st.lipschitz_bound();
+    // Outside its region a stage is affine (Stage::lipschitz_outside_region): the identity or a rigid motion leaves
+    // an item's bound as it is (0: still flat), a scaling multiplies it.
+    const double L_out = st.lipschitz_outside_region();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items, 4096), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const double now = std::max(lip[i], 1.0);
-        if (!f.global && region.distance_lower_bound(anchor(i)) > now * reach(i)) continue;  // identity there
+        if (!f.global && region.distance_lower_bound(anchor(i)) > now * reach(i)) {
+          if (L_out != 1.0) lip[i] = now * L_out;
+          continue;
+        }
         lip[i] = now * L;
       }
     });
@@ -262,15 +300,40 @@ SolidValidity combine(kernel::StackReport certificate, std::vector<StageFit> fit
 
 }  // namespace
 
+namespace {
+
+/// The stages that need the solid, certified within the box of its image (StageFit::domain) instead of alone.
+void certify_within_domains(const kernel::DeformationStack& stack, const std::vector<StageFit>& fits,
+                            const kernel::CertifyOptions& options, kernel::StackReport& certificate) {
+  bool changed = false;
+  for (std::size_t i = 0; i < fits.size() && i < certificate.stages.size(); ++i) {
+    const kernel::Stage& st = stack.stage(i);
+    if (!st.needs_solid() || !fits[i].domain) continue;
+    kernel::CertifyOptions o = options;
+    o.progress = nullptr;  // the stack's certificate has reported its progress already; this one is closed form
+    certificate.stages[i] = st.certify_within(*fits[i].domain, o);
+    changed = true;
+  }
+  if (!changed) return;
+  certificate.verdict = kernel::Verdict::Valid;
+  for (const kernel::ValidityReport& r : certificate.stages) certificate.verdict = kernel::worse(certificate.verdict, r.verdict);
+}
+
+}  // namespace
+
 SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid,
                           const kernel::CertifyOptions& options) {
   kernel::StackReport certificate = stack.certify(options);
-  return combine(std::move(certificate), solid ? check_solid_fits(*solid, stack) : std::vector<StageFit>{});
+  std::vector<StageFit> fits = solid ? check_solid_fits(*solid, stack) : std::vector<StageFit>{};
+  certify_within_domains(stack, fits, options, certificate);
+  return combine(std::move(certificate), std::move(fits));
 }
 
 SolidValidity certify_for(const kernel::DeformationStack& stack, const HullCover& cover) {
   kernel::StackReport certificate = stack.certify();
-  return combine(std::move(certificate), check_solid_fits(cover, stack));
+  std::vector<StageFit> fits = check_solid_fits(cover, stack);
+  certify_within_domains(stack, fits, {}, certificate);
+  return combine(std::move(certificate), std::move(fits));
 }
 
 void require_certified(const kernel::DeformationStack& stack, const Solid& solid) {

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -40,6 +41,10 @@ struct StageFit {
   Vec3 witness = Vec3::Zero();
   /// Smallest distance of any evaluated image point to the box's faces, world units (negative: outside).
   double margin = std::numeric_limits<double>::infinity();
+  /// For a stage whose certificate or Lipschitz bound depends on where the solid is (Stage::needs_solid, or no
+  /// finite global Lipschitz bound: a bend, a twist): a box in the orientation of the stage's region that holds the
+  /// whole image of the solid in the stage's input space. certify_for certifies such a stage within it.
+  std::optional<kernel::Frame> domain;
 };
 inline constexpr int kFitMaxDepth = 24;
 std::vector<StageFit> check_solid_fits(const Solid& solid, const kernel::DeformationStack& stack);
@@ -69,7 +74,9 @@ struct SolidValidity {
   std::string message(const kernel::DeformationStack& stack) const;
 };
 
-/// Certifies the stack and, when `solid` is not null, checks that it fits every global stage's box.
+/// Certifies the stack and, when `solid` is not null, checks that it fits every global stage's box; a stage that
+/// needs the solid (a bend) is certified within the box of the solid's image there (StageFit::domain), and without
+/// a solid keeps its certificate alone (undecided for a bend).
 SolidValidity certify_for(const kernel::DeformationStack& stack, const Solid* solid,
                           const kernel::CertifyOptions& options = {});
 /// The same for a boundary given directly (a bare triangle mesh: HullCover{&mesh}).
