@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -20,6 +21,11 @@ struct AdaptiveContext {
   const TriangleMesh* mesh = nullptr;
   const kernel::DeformationStack* stack = nullptr;
   std::optional<kernel::PolynomialPiece> piece;  // first stage, when polynomial: split along its box
+  std::vector<kernel::Plane> first_planes;       // else the first stage's kink planes: split along them
+  // Per stage: its kinks are its box's faces (a local polynomial stage), or its kink planes (Stage::kink_planes).
+  std::vector<char> box_kink;
+  std::vector<std::vector<kernel::Plane>> kink_planes;
+  std::vector<unsigned> kink_bit;  // per stage: its first bit in the straddle masks
   Vec3 r = Vec3::Zero();
   // The estimate compares a rule of degree p with one of degree p + 2 on the same triangle; triangles whose
   // image crosses a later local stage's box (a kink of the map: C0/C1 there) are subdivided, with low-degree
@@ -35,14 +41,30 @@ struct AdaptiveContext {
   double total_area = 1.0;
 };
 
+// Notes on which side of stage k's kinks the point y (in that stage's input space) lies: one bit for a local
+// polynomial stage (inside or outside its box), one per plane for a stage with kink planes; a bit seen in both masks
+// means the piece straddles that kink. Kinks past the 64th are not watched (their pieces converge by the rules).
+void note_side(const AdaptiveContext& ctx, std::size_t k, const Vec3& y, std::uint64_t& in_mask,
+               std::uint64_t& out_mask) {
+  unsigned bit = ctx.kink_bit[k];
+  if (ctx.box_kink[k]) {
+    if (bit < 64) (kernel::in_unit_cube(ctx.stack->stage(k).region().to_local(y)) ? in_mask : out_mask) |= 1ull << bit;
+    return;
+  }
+  for (const kernel::Plane& p : ctx.kink_planes[k]) {
+    if (bit < 64) ((p.normal.dot(y) >= p.offset) ? in_mask : out_mask) |= 1ull << bit;
+    ++bit;
+  }
+}
+
 // The rule on a triangle through the stages one by one (chain rule), noting in `straddle` whether the
-// intermediate images of the points fall on both sides of a later local stage's box boundary.
+// intermediate images of the points fall on both sides of a later stage's kink (box boundary or kink plane).
 Sums rule_on(const AdaptiveContext& ctx, const TriangleRule& rule, const Vec3& x0, const Vec3& x1, const Vec3& x2,
              bool& straddle) {
   Sums s;
   const Vec3 e1 = x1 - x0, e2 = x2 - x0;
   const std::size_t ns = ctx.stack->size();
-  unsigned in_mask = 0, out_mask = 0;  // per stage (first 32), seen inside / outside its box
+  std::uint64_t in_mask = 0, out_mask = 0;  // per kink (note_side): seen on its one side / its other side
   Vec3 y, y2;
   Mat3 J, Jk;
   for (std::size_t q = 0; q < rule.weights.size(); ++q) {
@@ -50,10 +72,7 @@ Sums rule_on(const AdaptiveContext& ctx, const TriangleRule& rule, const Vec3& x
     J = Mat3::Identity();
     for (std::size_t k = 0; k < ns; ++k) {
       const kernel::Stage& st = ctx.stack->stage(k);
-      if (k >= ctx.first_kink_stage && k < 32 && !st.is_global()) {
-        const bool inside = kernel::in_unit_cube(st.region().to_local(y));
-        (inside ? in_mask : out_mask) |= 1u << k;
-      }
+      if (k >= ctx.first_kink_stage) note_side(ctx, k, y, in_mask, out_mask);
       st.map_and_jacobian(y, y2, Jk);
       J = Jk * J;
       y = y2;
@@ -69,10 +88,7 @@ Sums rule_on(const AdaptiveContext& ctx, const TriangleRule& rule, const Vec3& x
       y = p;
       for (std::size_t k = 0; k < ns; ++k) {
         const kernel::Stage& st = ctx.stack->stage(k);
-        if (k >= ctx.first_kink_stage && k < 32 && !st.is_global()) {
-          const bool inside = kernel::in_unit_cube(st.region().to_local(y));
-          (inside ? in_mask : out_mask) |= 1u << k;
-        }
+        if (k >= ctx.first_kink_stage) note_side(ctx, k, y, in_mask, out_mask);
         if (k + 1 < ns) y = st.map(y);
       }
     }
@@ -127,7 +143,14 @@ void for_each_adaptive_piece(const AdaptiveContext& ctx, std::size_t t, std::vec
   const Vec3& x1 = ctx.mesh->vertices[tri[1]];
   const Vec3& x2 = ctx.mesh->vertices[tri[2]];
   if (!ctx.piece) {
-    f(x0, x1, x2);
+    if (ctx.first_planes.empty()) {
+      f(x0, x1, x2);
+      return;
+    }
+    const Vec3 tri[3] = {x0, x1, x2};
+    split_by_planes(tri, ctx.first_planes, outside);
+    for (const Poly& p : outside)
+      for (int k = 1; k + 1 < p.n; ++k) f(p.v[0], p.v[k], p.v[k + 1]);
     return;
   }
   const Frame& box = ctx.piece->box;
@@ -164,8 +187,18 @@ AdaptiveSums adaptive_sums(const TriangleMesh& mesh, const kernel::DeformationSt
   ctx.high = &triangle_rule(std::min(p + 2, kMaxTriangleRuleDegree));
   ctx.kink_low = &triangle_rule(3);
   ctx.kink_high = &triangle_rule(5);
-  // The first stage's box is split along exactly (planes in the source space); later boxes are curved there.
-  ctx.first_kink_stage = ctx.piece ? 1 : 0;
+  unsigned bits = 0;
+  for (std::size_t k = 0; k < stack.size(); ++k) {
+    const kernel::Stage& st = stack.stage(k);
+    ctx.box_kink.push_back(!st.is_global() && st.polynomial_piece().has_value());
+    ctx.kink_planes.push_back(ctx.box_kink.back() ? std::vector<kernel::Plane>{} : st.kink_planes());
+    ctx.kink_bit.push_back(bits);
+    bits += ctx.box_kink.back() ? 1u : static_cast<unsigned>(ctx.kink_planes.back().size());
+  }
+  // The first stage's box, or its kink planes, are split along exactly (planes in the source space); later
+  // stages' kinks are curved there, and the pieces that straddle them are subdivided.
+  if (!ctx.piece && ctx.kink_planes[0].size() <= kMaxSplitPlanes) ctx.first_planes = ctx.kink_planes[0];
+  ctx.first_kink_stage = ctx.piece || !ctx.first_planes.empty() ? 1 : 0;
   ctx.max_depth = tuning.max_adaptive_depth;
   ctx.tol_rel = options.relative_tolerance;
   double total_area = 0.0;

@@ -1,6 +1,10 @@
 // Clipping a triangle to the unit box (see clip.hpp).
 #include "clip.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace ffd::solids::detail::mass {
 namespace {
 
@@ -44,6 +48,54 @@ void clip_to_unit_box(const Vec3 (&tri)[3], Poly& inside, std::vector<Poly>& out
       inside = kept;
       if (!inside.n) return;
     }
+  }
+}
+
+void split_by_planes(const Vec3 (&tri)[3], const std::vector<kernel::Plane>& planes, std::vector<Poly>& pieces) {
+  pieces.clear();
+  Poly first;
+  for (const Vec3& p : tri) first.push(p);
+  pieces.push_back(first);
+  std::vector<Poly> next;
+  for (std::size_t k = 0; k < planes.size() && k < kMaxSplitPlanes; ++k) {
+    const kernel::Plane& pl = planes[k];
+    next.clear();
+    for (const Poly& in : pieces) {
+      // Vertices within rounding of the plane are on it (CAD parts put vertices on trim planes): a piece that only
+      // touches the plane is not cut into a sliver, whose rules would then never agree.
+      double dist[12], scale = std::abs(pl.offset);
+      for (int i = 0; i < in.n; ++i) {
+        const double along = pl.normal.dot(in.v[i]);
+        dist[i] = along - pl.offset;
+        scale = std::max(scale, std::abs(along));
+      }
+      const double snap = 64.0 * std::numeric_limits<double>::epsilon() * scale;
+      bool below = false, above = false;
+      for (int i = 0; i < in.n; ++i) {
+        if (std::abs(dist[i]) <= snap) dist[i] = 0.0;
+        below = below || dist[i] < 0;
+        above = above || dist[i] > 0;
+      }
+      if (!(below && above)) {
+        next.push_back(in);
+        continue;
+      }
+      Poly lo, hi;
+      for (int i = 0; i < in.n; ++i) {
+        const int j = (i + 1) % in.n;
+        const double da = dist[i], db = dist[j];
+        if (da <= 0) lo.push(in.v[i]);
+        if (da >= 0) hi.push(in.v[i]);
+        if ((da < 0 && db > 0) || (da > 0 && db < 0)) {
+          const Vec3 p = in.v[i] + (da / (da - db)) * (in.v[j] - in.v[i]);
+          lo.push(p);
+          hi.push(p);
+        }
+      }
+      if (lo.n >= 3) next.push_back(lo);
+      if (hi.n >= 3) next.push_back(hi);
+    }
+    pieces.swap(next);
   }
 }
 

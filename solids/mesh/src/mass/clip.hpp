@@ -3,6 +3,7 @@
 // solids/mesh/src/mass/; pure functions, safe on TBB workers.
 #pragma once
 
+#include "ffd/kernel/stage.hpp"
 #include "ffd/kernel/types.hpp"
 
 #include <array>
@@ -21,5 +22,12 @@ struct Poly {
 
 /// Inside part (convex) and up to six outside parts (convex), all in stu, same winding as the triangle.
 void clip_to_unit_box(const Vec3 (&tri)[3], Poly& inside, std::vector<Poly>& outside);
+
+/// Most planes split_by_planes takes (each cut adds at most one vertex to a convex piece).
+constexpr std::size_t kMaxSplitPlanes = 9;
+/// The triangle (any coordinates, here world) cut along up to kMaxSplitPlanes planes into convex pieces, each on
+/// one side of every plane, same winding as the triangle (the adaptive path splits along the first stage's kink
+/// planes, as the exact path along a box). `pieces` is replaced.
+void split_by_planes(const Vec3 (&tri)[3], const std::vector<kernel::Plane>& planes, std::vector<Poly>& pieces);
 
 }  // namespace ffd::solids::detail::mass
