@@ -40,7 +40,8 @@ ffd_add_test(ffd_test_io
 
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
-  SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/classify_test.cpp
+  SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
+          solids/mesh/classify_test.cpp
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
           solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/fuzz_regressions_test.cpp
           cli/mesh_test.cpp
