@@ -10,7 +10,8 @@
 // mass rows also report x_ref, their rate over the tricubic reference (benchmarks/reference) measured just
 // before, on the same SIMD target.
 // With FFD_BENCH_SMOKE=1 the meshes and batches are tiny. Buffers are allocated and written before timing and
-// reused; the classification grid and trees are built before timing (build time is reported as a counter).
+// reused; the classification grid and trees are built before timing (build time is reported as a counter), per
+// benchmark call, and freed after it.
 #include "support/random_lattice.hpp"
 #include "tricubic_reference.hpp"
 
@@ -96,8 +97,10 @@ struct ClassifyWorkload {
   double build_seconds = 0.0;
 };
 
-ClassifyWorkload& classify_workload() {
-  static ClassifyWorkload w = [] {
+// Built per benchmark call and dropped after it (about 150 MB with the solid's trees and grid), so that it does not
+// count in the peak memory of the level-set benchmarks that follow in the same run.
+ClassifyWorkload classify_workload() {
+  return [] {
     ClassifyWorkload c;
     const int nu = smoke() ? 50 : 500, nv = smoke() ? 20 : 100;  // 2 nu nv triangles: 100k
     c.solid = std::make_unique<ffd::solids::MeshSolid>(ffd::solids::torus_mesh(Vec3(0, 0, 0), 1.0, 0.4, nu, nv));
@@ -117,11 +120,10 @@ ClassifyWorkload& classify_workload() {
     c.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return c;
   }();
-  return w;
 }
 
 void classify_mesh_100k(benchmark::State& state) {
-  ClassifyWorkload& w = classify_workload();
+  ClassifyWorkload w = classify_workload();
   const std::size_t n = w.out.size();
   for (auto _ : state) {
     w.solid->classify(w.points.data(), n, 1e-4, w.out.data());
@@ -133,7 +135,7 @@ void classify_mesh_100k(benchmark::State& state) {
 }
 
 void classify_mesh_100k_deformed(benchmark::State& state) {
-  ClassifyWorkload& w = classify_workload();
+  ClassifyWorkload w = classify_workload();
   const std::size_t n = w.out.size();
   for (auto _ : state) {
     w.solid->classify_deformed(w.stack, w.points.data(), n, 1e-4, w.out.data());
