@@ -2,4 +2,5 @@
 # FFD of tests/support; when the tests are not configured, that support library is built here.
 ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_certify.cpp
+                                        ${CMAKE_CURRENT_LIST_DIR}/bench_procedural.cpp
                   LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)
