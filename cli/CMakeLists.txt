@@ -10,6 +10,7 @@ add_executable(ffd
   commands/warp.cpp
   commands/convert.cpp
   commands/demo.cpp
+  commands/render.cpp
   report/json.cpp
   report/certificate.cpp
   report/mass.cpp

@@ -18,6 +18,7 @@ class DeformationStack;
 namespace ffd::solids {
 class Solid;
 class VdbSolid;
+struct LevelSetOptions;
 struct TriangleMesh;
 }  // namespace ffd::solids
 
@@ -76,6 +77,12 @@ void check_grid_option(const std::string& solid_path, const std::string& grid);
 /// degenerate triangles (OpenVDB's volumeToMesh at `adaptivity`, then the mesh repair of the readers), or exit
 /// 3 naming `what` and the problem.
 solids::TriangleMesh solid_mesh_of_level_set(const solids::VdbSolid& ls, double adaptivity, const std::string& what);
+
+/// A level set of any SOLID file (convert.cpp): a .vdb as read (its --grid), an implicit .json or a mesh converted at
+/// `voxel` (0: 1/200 of the longest side of its box) with the other options of `lo`; a voxel budget exceeded is
+/// invalid input (exit 1) naming --voxel and --max-voxels.
+std::unique_ptr<solids::VdbSolid> level_set_of_file(const std::string& in, const std::string& grid, double voxel,
+                                                    solids::LevelSetOptions lo);
 
 /// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
 std::string format_double(double v);

@@ -78,6 +78,27 @@ double default_voxel(const Box3& b) {
 }
 
 
+}  // namespace
+
+std::unique_ptr<solids::VdbSolid> level_set_of_file(const std::string& in, const std::string& grid, double voxel,
+                                                    solids::LevelSetOptions lo) {
+  const std::string ie = io::file_extension(in);
+  if (ie == ".vdb") return io::read_vdb(in, grid);
+  if (ie == ".json") {
+    const solids::ImplicitFunction f(io::read_implicit(in));
+    lo.voxel_size = voxel > 0 ? voxel : default_voxel(f.bounds());
+    return with_voxel_guard(in, lo.max_voxels, [&] { return solids::implicit_to_level_set(f, lo); });
+  }
+  io::MeshReadResult m = io::read_mesh(in);
+  for (const std::string& w : m.report.repair.warnings) std::cerr << "ffd: warning: " << in << ": " << w << "\n";
+  Box3 b;
+  for (const Vec3& v : m.mesh.vertices) b.extend(v);
+  lo.voxel_size = voxel > 0 ? voxel : default_voxel(b);
+  return with_voxel_guard(in, lo.max_voxels, [&] { return solids::mesh_to_level_set(m.mesh, lo); });
+}
+
+namespace {
+
 // ---------------------------------------------------------------------------------------------------------
 // convert
 
@@ -107,21 +128,7 @@ void run_convert(const ConvertArgs& a) {
   lo.max_voxels = a.max_voxels;
   lo.progress = terminal_progress("ffd convert");
 
-  std::unique_ptr<solids::VdbSolid> ls;
-  if (ie == ".vdb") {
-    ls = io::read_vdb(a.in, a.grid);
-  } else if (ie == ".json") {
-    const solids::ImplicitFunction f(io::read_implicit(a.in));
-    lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(f.bounds());
-    ls = with_voxel_guard(a.in, lo.max_voxels, [&] { return solids::implicit_to_level_set(f, lo); });
-  } else {
-    io::MeshReadResult m = io::read_mesh(a.in);
-    for (const std::string& w : m.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
-    Box3 b;
-    for (const Vec3& v : m.mesh.vertices) b.extend(v);
-    lo.voxel_size = a.voxel > 0 ? a.voxel : default_voxel(b);
-    ls = with_voxel_guard(a.in, lo.max_voxels, [&] { return solids::mesh_to_level_set(m.mesh, lo); });
-  }
+  const std::unique_ptr<solids::VdbSolid> ls = level_set_of_file(a.in, a.grid, a.voxel, lo);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (oe == ".vdb") {
     io::write_vdb(a.out, *ls);

@@ -5,6 +5,8 @@
 #include "ffd/io/mesh/file.hpp"
 #include "ffd/demo/png.hpp"
 #include "ffd/io/levelset/file.hpp"
+#include "ffd/io/implicit/file.hpp"
+#include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/demo/handset.hpp"
 #include "ffd/demo/render.hpp"
@@ -254,4 +256,42 @@ TEST_CASE("ffd --grid: every command that reads a .vdb solid takes the grid it n
   CHECK(run_ffd("mass " + dir + "/big.stl --grid big", log) == 2);
   CHECK_THAT(slurp(log), Catch::Contains("--grid"));
   CHECK(run_ffd("check " + dir + "/fit.json --grid big", log) == 2);
+}
+
+TEST_CASE("demo: ffd render draws a solid, deformed and with its lattices; refuses what it cannot draw",
+          "[solids][demo][cli]") {
+  const std::string dir = tmp_dir("render");
+  const std::string log = dir + "/log.txt";
+  const Handset h = telephone_handset();
+  ffd::io::write_implicit(h.bar, dir + "/bar.json");
+  ffd::io::write_stack(h.stack, dir + "/handset.json");
+  // The bar alone, then through the handset stack with its three lattices drawn.
+  REQUIRE(run_ffd("render " + dir + "/bar.json -o " + dir + "/bar.png --size 160 90 --voxel 2", log) == 0);
+  const RgbImage bar = ffd::demo::read_png(dir + "/bar.png");
+  CHECK(bar.width == 160);
+  CHECK(bar.height == 90);
+  REQUIRE(run_ffd("render " + dir + "/bar.json --stack " + dir + "/handset.json --lattices -o " + dir +
+                      "/handset.png --size 160 90 --voxel 2",
+                  log) == 0);
+  INFO(slurp(log));
+  CHECK_THAT(slurp(log), Catch::Contains("3 lattices drawn"));
+  const RgbImage bent = ffd::demo::read_png(dir + "/handset.png");
+  CHECK(bent.width == 160);
+  // The picture shows something: the bent solid and the nets differ from the bar's picture.
+  CHECK(bent.rgb != bar.rgb);
+  // A folding stack: exit 3, no picture.
+  // (the mouthpiece's degree-6 lattice at rest, one inner control point pushed far past its neighbours along s).
+  const ffd::kernel::BernsteinLattice& mouth = ffd::demo::stage_lattice(h.stack, 0);
+  ffd::kernel::BernsteinLattice fold(mouth.frame(), mouth.degree());
+  fold.set_control_point(2, 3, 3, mouth.frame().to_world(Vec3(30.0, 0.5, 0.5)));
+  DeformationStack folded;
+  folded.push_back(std::make_unique<ffd::kernel::BernsteinStage>(fold));
+  ffd::io::write_stack(folded, dir + "/fold.json");
+  CHECK(run_ffd("render " + dir + "/bar.json --stack " + dir + "/fold.json -o " + dir + "/fold.png --voxel 2", log) ==
+        3);
+  CHECK_FALSE(std::filesystem::exists(dir + "/fold.png"));
+  // Usage errors: a bad size; a missing file is invalid input.
+  CHECK(run_ffd("render " + dir + "/bar.json -o " + dir + "/x.png --size 5 5", log) == 2);
+  CHECK(run_ffd("render " + dir + "/missing.stl -o " + dir + "/x.png", log) == 1);
+  CHECK_FALSE(std::filesystem::exists(dir + "/x.png"));
 }
