@@ -28,7 +28,13 @@ targets=("$@")
 
 CC=${CC:-clang-14} CXX=${CXX:-clang++-14} cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_FUZZ=ON \
   -DFFD_BUILD_TESTS=OFF -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+# All targets: the one custom target that depends on them, so that make builds them in parallel (several --target
+# goals are built one after another, each ending in a one-core compile and link).
+if [ $# -eq 0 ]; then
+  cmake --build "$build" -j "$jobs" --target ffd_fuzzers
+else
+  cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+fi
 
 # Per target: seed kind, tests/data file pattern, -max_len (bytes) and dictionary.
 # max_len: the hand-made seeds and most real exports in tests/data fit; longer inputs only slow each run

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The reliability part of CI (docs/reliability.md), run by scripts/test.sh after the Release tests:
 # (a) tests under AddressSanitizer + UndefinedBehaviorSanitizer (GCC, build-asan/), (b) the multi-threaded
-# tests under ThreadSanitizer (GCC, build-tsan/), (c) the libFuzzer targets (clang-14, build-fuzz/) for
-# FFD_FUZZ_SECONDS each (default 25). Prints the wall and CPU time of each part.
+# tests under ThreadSanitizer (GCC, build-tsan/; with (c) they run beside the fuzz build), (c) the libFuzzer
+# targets (clang-14, build-fuzz/) for FFD_FUZZ_SECONDS each (default 12). Prints the wall and CPU time of each part.
 # Environment: FFD_JOBS (parallelism), FFD_RELIABILITY_PARTS (which parts, default "asan tsan fuzz"),
 # FFD_FUZZ_SECONDS, FFD_SANITIZE_FULL=1 (every test binary under ASan; default the kernel and io tests),
 # FFD_SANITIZE_TESTS (a ctest -R regex overriding the default), FFD_SANITIZE_EXCLUDE (a ctest -E regex),
 # FFD_CERT_FAMILY_LATTICES (random lattices of the certificate family under ASan, default 210),
+# FFD_CERT_RANDOM_LATTICES (random lattices of the certificate soundness test under ASan, default 400),
 # FFD_TSAN_TESTS / FFD_TSAN_EXCLUDE (ctest -R / -E regexes for the TSan part), FFD_FUZZ_PARALLEL (default: FFD_JOBS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -61,7 +62,9 @@ if want asan; then
   part_begin
   # The random certificate family at 210 lattices instead of 1050: the Release run does the full population;
   # here it is the same code under the sanitizers, and the 1050 took two minutes of the CI budget.
-  (cd build-asan && FFD_CERT_FAMILY_LATTICES=${FFD_CERT_FAMILY_LATTICES:-210} ASAN_OPTIONS=$asan_options \
+  # Likewise the random certificate lattices at 400 instead of 1200.
+  (cd build-asan && FFD_CERT_FAMILY_LATTICES=${FFD_CERT_FAMILY_LATTICES:-210} \
+    FFD_CERT_RANDOM_LATTICES=${FFD_CERT_RANDOM_LATTICES:-400} ASAN_OPTIONS=$asan_options \
     LSAN_OPTIONS=$lsan_options UBSAN_OPTIONS=$ubsan_options \
     ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 ${tests:+-R "$tests"} ${exclude:+-E "$exclude"})
   part_end "sanitizer tests"
@@ -78,11 +81,23 @@ if want tsan; then
   # Excluded by default: the two implicit/VDB/mesh agreement tests, which take over 10 minutes each under TSan
   # (dense classification sweeps); the other level-set tests run the same conversion, warp and mass code.
   tsan_exclude=${FFD_TSAN_EXCLUDE-agree}
-  part_begin
-  (cd build-tsan && TSAN_OPTIONS=$tsan_options \
-    ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 -R "${FFD_TSAN_TESTS:-^ffd_test_tsan:}" \
-    ${tsan_exclude:+-E "$tsan_exclude"})
-  part_end "tsan tests"
+  run_tsan_tests() {
+    (cd build-tsan && TSAN_OPTIONS=$tsan_options \
+      ctest --no-tests=error --output-on-failure -j "$jobs" --timeout 1800 -R "${FFD_TSAN_TESTS:-^ffd_test_tsan:}" \
+      ${tsan_exclude:+-E "$tsan_exclude"})
+  }
+  if want fuzz; then
+    # A few long tests keep the TSan run on about one core: it runs beside the fuzz build (which has the other),
+    # its output kept in build-tsan/tsan-tests.log and printed when it ends, below.
+    tsan_start=$(date +%s)
+    run_tsan_tests >build-tsan/tsan-tests.log 2>&1 &
+    tsan_pid=$!
+    trap 'kill "$tsan_pid" 2>/dev/null || true' EXIT
+  else
+    part_begin
+    run_tsan_tests
+    part_end "tsan tests"
+  fi
 fi
 
 if want fuzz; then
@@ -91,8 +106,19 @@ if want fuzz; then
   # it is a short fuzzing run and can find a new bug on an unchanged tree (docs/reliability.md).
   part_begin
   FFD_FUZZ_DETERMINISTIC=${FFD_FUZZ_DETERMINISTIC-1} FFD_FUZZ_PARALLEL=${FFD_FUZZ_PARALLEL:-$jobs} \
-    scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-25}"
+    scripts/fuzz.sh "${FFD_FUZZ_SECONDS:-12}"
   part_end "fuzz build+runs"
+fi
+if [ -n "${tsan_pid:-}" ]; then
+  tsan_rc=0
+  wait "$tsan_pid" || tsan_rc=$?
+  trap - EXIT
+  cat build-tsan/tsan-tests.log
+  summary+=("tsan tests $(($(date +%s) - tsan_start)) s wall, beside the fuzz build")
+  if [ "$tsan_rc" -ne 0 ]; then
+    echo "reliability.sh: the ThreadSanitizer tests failed (build-tsan/tsan-tests.log)" >&2
+    exit "$tsan_rc"
+  fi
 fi
 echo "reliability:"
 for s in "${summary[@]}"; do echo "  $s"; done

@@ -2,7 +2,7 @@
 # Sets up (packages + Release build) and runs every test with CTest. OpenSCAD is installed so the
 # real-client test (our warped STL inside an OpenSCAD difference()) runs instead of being skipped.
 # Then scripts/reliability.sh: the tests again under ASan+UBSan, and each fuzz target for FFD_FUZZ_SECONDS
-# (default 25). FFD_SKIP_RELIABILITY=1 runs the Release tests only.
+# (default 12). FFD_SKIP_RELIABILITY=1 runs the Release tests only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh openscad

@@ -10,8 +10,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -153,10 +155,13 @@ void check_sound(const ValidityReport& rep, const Sampled& s, const ReferenceLat
 
 }  // namespace
 
-TEST_CASE("certificate: never valid where dense sampling finds det J <= 0, on 1000+ random lattices",
+TEST_CASE("certificate: never valid where dense sampling finds det J <= 0, on 1200 random lattices",
           "[kernel][certificate]") {
   Rng rng(301);
-  constexpr int kLattices = 1200;
+  // FFD_CERT_RANDOM_LATTICES lowers the count for the sanitizer run (the same code, instrumented); the population
+  // checks below scale with it.
+  int kLattices = 1200;
+  if (const char* env = std::getenv("FFD_CERT_RANDOM_LATTICES")) kLattices = std::max(60, std::atoi(env));
   int valid = 0, fold = 0, undecided = 0, other = 0, valid_global = 0, bound_violations = 0;
   std::string first_violation;
   double certify_seconds = 0.0, sample_seconds = 0.0;
@@ -221,9 +226,9 @@ TEST_CASE("certificate: never valid where dense sampling finds det J <= 0, on 10
     CHECK(bound_violations == 0);
   }
   // The population must exercise both answers, or the soundness checks above test nothing.
-  CHECK(valid >= 200);
-  CHECK(fold >= 200);
-  CHECK(valid_global >= 20);
+  CHECK(valid >= 200 * kLattices / 1200);
+  CHECK(fold >= 200 * kLattices / 1200);
+  CHECK(valid_global >= 20 * kLattices / 1200);
   WARN("certificate population: valid " << valid << " (global " << valid_global << ") fold " << fold
                                         << " undecided " << undecided << " other " << other << ", " << seconds
                                         << " s (certify " << certify_seconds << " s, sampling " << sample_seconds
