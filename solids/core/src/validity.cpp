@@ -213,16 +213,14 @@ std::vector<StageFit> check_solid_fits(const HullCover& cover, const kernel::Def
       if (!std::isfinite(L)) L = st.lipschitz_bound_within(*f.domain);
     }
     fits.push_back(f);
-    // Outside its region a stage is affine (Stage::lipschitz_outside_region): the identity or a rigid motion leaves
-    // an item's bound as it is (0: still flat), a scaling multiplies it.
-    const double L_out = st.lipschitz_outside_region();
+    // Only a polynomial stage is the identity outside its box (PolynomialPiece): an item that stays outside keeps
+    // its bound (0: still flat). Any other stage (a procedural one moves its tails, and its region is the slab cut
+    // across the axis) multiplies every item's bound.
+    const bool identity_outside = !f.global && st.polynomial_piece().has_value();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items, 4096), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const double now = std::max(lip[i], 1.0);
-        if (!f.global && region.distance_lower_bound(anchor(i)) > now * reach(i)) {
-          if (L_out != 1.0) lip[i] = now * L_out;
-          continue;
-        }
+        if (identity_outside && region.distance_lower_bound(anchor(i)) > now * reach(i)) continue;  // identity there
         lip[i] = now * L;
       }
     });

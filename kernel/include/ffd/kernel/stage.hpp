@@ -207,11 +207,6 @@ class Stage {
   /// An upper bound of the Lipschitz constant |F(a) - F(b)| / |a - b| over a, b in `box` (a parallelepiped of the
   /// input space). Default: lipschitz_bound().
   virtual double lipschitz_bound_within(const Frame& box) const { return lipschitz_bound(); }
-  /// Outside region() every stage is affine: the identity for lattices, the identity or the end plane's rigid motion
-  /// or scaling for the tails of a procedural stage. The Lipschitz constant of that affine part (the largest over
-  /// the pieces outside the region): check_solid_fits multiplies it into the bound of items that stay outside.
-  /// Default: 1 (identity or rigid).
-  virtual double lipschitz_outside_region() const { return 1.0; }
 
   virtual std::unique_ptr<Stage> clone() const = 0;
 };

@@ -108,8 +108,6 @@ double TaperStage::lipschitz_bound() const {
   return scale_ == 1.0 ? 1.0 : std::numeric_limits<double>::infinity();
 }
 
-double TaperStage::lipschitz_outside_region() const { return std::max(1.0, scale_); }
-
 double TaperStage::lipschitz_bound_within(const Frame& box) const {
   // Turning the (d, e) plane so that the z column's cross part lies along d, J becomes [[s, 0, s'|w|], [0, s or 1, 0],
   // [0, 0, 1]], whose norm is that of [[s, s'|w|], [0, 1]] (>= s and >= 1): monotone in s and s'|w|. s is monotone in

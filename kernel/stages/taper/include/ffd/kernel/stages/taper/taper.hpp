@@ -60,8 +60,6 @@ class TaperStage final : public Stage {
   double lipschitz_bound() const override;
   /// sup of |J| over the box: |J| <= |[[s_max, |s'|_max |d|_max], [0, 1]]| (docs/stack-format.md).
   double lipschitz_bound_within(const Frame& box) const override;
-  /// The upper tail scales the cross-section by `scale`: max(1, scale).
-  double lipschitz_outside_region() const override;
   /// The trim planes for the linear profile (the Jacobian jumps there); none for the smooth one (C1).
   std::vector<Plane> kink_planes() const override;
   std::unique_ptr<Stage> clone() const override { return std::make_unique<TaperStage>(*this); }
