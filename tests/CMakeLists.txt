@@ -31,6 +31,7 @@ ffd_add_test(ffd_test_kernel
   SOURCES kernel/bernstein_test.cpp kernel/lattice_test.cpp kernel/certificate_test.cpp
           kernel/certificate_family_test.cpp kernel/inverse_test.cpp kernel/stack_test.cpp
           kernel/edge_cases_test.cpp kernel/simd_test.cpp kernel/stage_test.cpp kernel/procedural_test.cpp
+          kernel/edit_test.cpp
   LIBS ffd_kernel)
 
 # The readers and writers that need no CGAL or OpenVDB (run under the sanitizers in CI).
@@ -41,6 +42,7 @@ ffd_add_test(ffd_test_io
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
   SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
+          solids/mesh/edit_test.cpp
           solids/mesh/classify_test.cpp
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
           solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/fuzz_regressions_test.cpp

@@ -10,6 +10,7 @@ add_library(ffd_solids_mesh_math OBJECT
   src/mass/local_polynomial.cpp
   src/mass/majorant.cpp
   src/mass/clip.cpp
+  src/mass/gradient.cpp
   src/solid.cpp
   src/grid.cpp
   src/warp.cpp
@@ -20,7 +21,7 @@ target_link_libraries(ffd_solids_mesh_math PUBLIC ffd_solids_core TBB::tbb)
 # The mass properties (src/mass/, one concern per file): the integrand loops are written as fixed-width lane loops for
 # the vectoriser, and the batch and integrand loops stay in one translation unit (exact.cpp) so they inline.
 set_source_files_properties(src/mass/mass.cpp src/mass/exact.cpp src/mass/adaptive.cpp src/mass/local_polynomial.cpp
-                            src/mass/majorant.cpp src/mass/clip.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+                            src/mass/majorant.cpp src/mass/clip.cpp src/mass/gradient.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 include(CGAL_TBB_support)
 add_library(ffd_solids_mesh STATIC

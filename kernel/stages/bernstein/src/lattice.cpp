@@ -1,6 +1,7 @@
 // Bernstein lattice (Sederberg & Parry 1986): scalar map, derivatives, the exact det J polynomial, rest
 // layers, affine part and the precompute/apply binding. Paper notation: s,t,u; P; B; l,m,n.
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "det_polynomial.hpp"
 
 #include <Eigen/Dense>
 
@@ -121,53 +122,8 @@ Mat3 BernsteinLattice::jacobian(const Vec3& x) const {
   return local_derivatives(stu) * frame_.inverse_axes();
 }
 
-namespace {
-
-// The three coordinate components of a difference net along `dir`: l * (P_{i+1} - P_i), degree drops by one.
-std::array<BernsteinPoly3, 3> difference_net(const BernsteinLattice& L, int dir, bool absolute) {
-  const Degree& d = L.degree();
-  Degree dd = d;
-  dd[dir] -= 1;
-  std::array<BernsteinPoly3, 3> comp{BernsteinPoly3(dd), BernsteinPoly3(dd), BernsteinPoly3(dd)};
-  for (int i = 0; i <= dd[0]; ++i)
-    for (int j = 0; j <= dd[1]; ++j)
-      for (int k = 0; k <= dd[2]; ++k) {
-        int n[3] = {i, j, k};
-        n[dir] += 1;
-        const Vec3 diff = d[dir] * (L.control_point(n[0], n[1], n[2]) - L.control_point(i, j, k));
-        for (int c = 0; c < 3; ++c) comp[c](i, j, k) = absolute ? std::abs(diff[c]) : diff[c];
-      }
-  return comp;
-}
-
-using P3 = BernsteinPoly3;
-
-P3 add(const P3& a, const P3& b) { return P3::sum(a, b); }
-P3 sub(const P3& a, const P3& b) { return P3::sum(a, b.scaled(-1.0)); }
-
-}  // namespace
-
 BernsteinPoly3 BernsteinLattice::det_jacobian_polynomial(BernsteinPoly3* abs_poly) const {
-  // det [Fs Ft Fu] = Fs · (Ft × Fu); world det = that / det M (M = [S T U]).
-  const auto fs = difference_net(*this, 0, false), ft = difference_net(*this, 1, false),
-             fu = difference_net(*this, 2, false);
-  const double inv_det_m = 1.0 / frame_.det_axes();
-  auto det_of = [&](const std::array<P3, 3>& a, const std::array<P3, 3>& b, const std::array<P3, 3>& c, bool absolute) {
-    auto cross_c = [&](int p, int q) {
-      const P3 x = P3::product(b[p], c[q]);
-      const P3 y = P3::product(b[q], c[p]);
-      return absolute ? add(x, y) : sub(x, y);
-    };
-    const P3 c0 = cross_c(1, 2), c1 = cross_c(2, 0), c2 = cross_c(0, 1);
-    P3 r = add(add(P3::product(a[0], c0), P3::product(a[1], c1)), P3::product(a[2], c2));
-    return r.scaled(absolute ? std::abs(inv_det_m) : inv_det_m);
-  };
-  if (abs_poly) {
-    const auto as = difference_net(*this, 0, true), at = difference_net(*this, 1, true),
-               au = difference_net(*this, 2, true);
-    *abs_poly = det_of(as, at, au, true);
-  }
-  return det_of(fs, ft, fu, false);
+  return detail::mixed_det_jacobian_polynomial(*this, *this, *this, abs_poly);
 }
 
 BernsteinPoly3 BernsteinLattice::det_jacobian_polynomial() const { return det_jacobian_polynomial(nullptr); }
