@@ -11,10 +11,12 @@ add_executable(ffd
   commands/convert.cpp
   commands/demo.cpp
   commands/render.cpp
+  commands/edit.cpp
   report/json.cpp
   report/certificate.cpp
   report/mass.cpp
   report/warp.cpp
+  report/edit.cpp
 )
 target_include_directories(ffd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ffd PRIVATE ffd_io ffd_solids ffd_demo CLI11::CLI11 nlohmann_json::nlohmann_json)

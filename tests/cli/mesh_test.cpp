@@ -1,6 +1,7 @@
 // The mesh commands of the `ffd` program end to end (docs/cli.md): `lattice fit`, `mass`, `classify`, `warp` with
-// their outputs, JSON fields and exit codes, and the real-client proof: OpenSCAD imports our warped STL, subtracts
-// a cube and renders it without CGAL errors (skipped, with a message, when `openscad` is not installed).
+// their outputs, JSON fields and exit codes, and the real-client proof: OpenSCAD imports our warped STL (a lattice
+// edit, and a 90-degree bend), subtracts a cube and renders it without CGAL errors (skipped, with a message, when
+// `openscad` is not installed).
 #include "ffd/io/mesh/file.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
@@ -308,4 +309,38 @@ TEST_CASE("mesh_cli: OpenSCAD renders our warped STL minus a cube without CGAL e
   const double v = ffd::solids::signed_volume(diff.mesh);
   CHECK(v > 0.0);
   CHECK(v < ffd::solids::signed_volume(ffd::io::read_mesh(warped).mesh));
+}
+
+TEST_CASE("mesh_cli: an OpenSCAD export bent 90 degrees survives OpenSCAD's difference()", "[cli][mesh_cli][openscad]") {
+  if (std::system("command -v openscad > /dev/null 2>&1") != 0) {
+    WARN("openscad is not on PATH: skipping the real-client test (install it with apt-get install openscad)");
+    return;
+  }
+  // The bracket (about [0, 40] x [0, 20] x [0, 16]) bent down by 90 degrees between x = 12 and x = 28: its far side
+  // from the centre of curvature, so det J = 1 - κd >= 1.
+  const std::string stack = dir() + "/bend90.json", warped = dir() + "/bent90.stl";
+  std::ofstream(stack) << R"({ "format": "ffd-stack", "version": 1, "stages": [
+    { "type": "bend", "origin": [0, 10, 0], "axis": [1, 0, 0], "toward": [0, 0, -1],
+      "range": [12, 28], "profile": "smooth", "angle_degrees": 90 } ] })";
+  const Run w = run("warp " + q(kData + "bracket_bin.stl") + " " + q(warped) + " --stack " + q(stack) + " --json");
+  REQUIRE(w.code == 0);
+  const auto report = nlohmann::json::parse(w.out);
+  // The tail turned: the bent part reaches well below the original's bottom face z = 0.
+  const auto bent = ffd::io::read_mesh(warped);
+  double zmin = 0.0;
+  for (const Vec3& v : bent.mesh.vertices) zmin = std::min(zmin, v.z());
+  CHECK(zmin < -10.0);
+  const std::string scad = dir() + "/bent_subtract.scad", result = dir() + "/bent_subtract.stl";
+  std::ofstream(scad) << "difference() {\n  import(\"" << warped << "\");\n  translate([30, -5, -30]) cube([20, 30, 20]);\n}\n";
+  fs::remove(result);
+  const Run r = run("-o " + q(result) + " " + q(scad), "openscad");
+  INFO(r.err);
+  CHECK(r.code == 0);
+  REQUIRE(fs::exists(result));
+  CHECK(r.err.find("ERROR") == std::string::npos);
+  CHECK(r.err.find("CGAL error") == std::string::npos);
+  CHECK(r.err.find("valid 2-manifold") == std::string::npos);
+  const double v = ffd::solids::signed_volume(ffd::io::read_mesh(result).mesh);
+  CHECK(v > 0.0);
+  CHECK(v < 0.99 * report["volume_mesh"].get<double>());
 }

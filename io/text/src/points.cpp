@@ -50,9 +50,12 @@ double parse_coordinate(std::string_view token, int which, const std::string& so
   return v;
 }
 
-/// Appends the point of `text` (one line, comment already cut) to xyz; blank lines add nothing.
-void parse_line(std::string_view text, const std::string& source, long line, std::vector<double>& xyz) {
-  std::array<std::string_view, 3> tokens;
+/// Appends the `columns` numbers of `text` (one line, comment already cut; 3 for a point, 6 for a pair) to xyz; blank
+/// lines add nothing.
+void parse_line(std::string_view text, const std::string& source, long line, std::vector<double>& xyz,
+                int columns = 3) {
+  const char* const what = columns == 3 ? "x y z" : "x y z x' y' z'";
+  std::array<std::string_view, 6> tokens;
   int count = 0;
   bool after_comma = false;
   std::size_t i = 0;
@@ -72,22 +75,22 @@ void parse_line(std::string_view text, const std::string& source, long line, std
     }
     const std::size_t start = i;
     while (i < text.size() && !is_blank(text[i]) && text[i] != ',') ++i;
-    if (count == 3) {
-      throw ParseError(source, "more than 3 coordinates (expected one point \"x y z\" per line)", line);
+    if (count == columns) {
+      throw ParseError(source, "more than " + std::to_string(columns) + " coordinates (expected \"" + what +
+                                   "\" per line)", line);
     }
     tokens[count++] = text.substr(start, i - start);
     after_comma = false;
   }
   if (count == 0) return;
-  if (count != 3) {
-    throw ParseError(source, "expected 3 coordinates (x y z), found " + std::to_string(count), line);
+  if (count != columns) {
+    throw ParseError(source, "expected " + std::to_string(columns) + " coordinates (" + what + "), found " +
+                                 std::to_string(count), line);
   }
-  for (int c = 0; c < 3; ++c) xyz.push_back(parse_coordinate(tokens[c], c + 1, source, line));
+  for (int c = 0; c < columns; ++c) xyz.push_back(parse_coordinate(tokens[c], c + 1, source, line));
 }
 
-}  // namespace
-
-kernel::PointsN3<double> read_points(std::istream& in, const std::string& source_name) {
+std::vector<double> read_columns(std::istream& in, const std::string& source_name, int columns) {
   std::vector<double> xyz;
   std::string text;
   long line = 0;
@@ -96,19 +99,42 @@ kernel::PointsN3<double> read_points(std::istream& in, const std::string& source
     std::string_view view(text);
     const std::size_t hash = view.find('#');
     if (hash != std::string_view::npos) view = view.substr(0, hash);
-    parse_line(view, source_name, line, xyz);
+    parse_line(view, source_name, line, xyz, columns);
   }
   if (in.bad()) throw IoError(source_name, source_name + ": cannot read: read error");
+  return xyz;
+}
+
+std::ifstream open_text(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path, path + ": cannot read: is a directory");
+  std::ifstream in(path);
+  if (!in) throw IoError(path, path + ": cannot read: " + std::strerror(errno));
+  return in;
+}
+
+}  // namespace
+
+kernel::PointsN3<double> read_points(std::istream& in, const std::string& source_name) {
+  const std::vector<double> xyz = read_columns(in, source_name, 3);
   const auto n = static_cast<Eigen::Index>(xyz.size() / 3);
   return Eigen::Map<const kernel::PointsN3<double>>(xyz.data(), n, 3);
 }
 
 kernel::PointsN3<double> read_points(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IoError(path, path + ": cannot read: is a directory");
-  std::ifstream in(path);
-  if (!in) throw IoError(path, path + ": cannot read: " + std::strerror(errno));
+  std::ifstream in = open_text(path);
   return read_points(in, path);
+}
+
+PointPairs read_point_pairs(std::istream& in, const std::string& source_name) {
+  const std::vector<double> v = read_columns(in, source_name, 6);
+  const auto n = static_cast<Eigen::Index>(v.size() / 6);
+  return Eigen::Map<const PointPairs>(v.data(), n, 6);
+}
+
+PointPairs read_point_pairs(const std::string& path) {
+  std::ifstream in = open_text(path);
+  return read_point_pairs(in, path);
 }
 
 void write_points(std::ostream& out, const double* xyz, std::size_t n) {

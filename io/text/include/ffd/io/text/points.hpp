@@ -1,4 +1,4 @@
-// Points files (docs/cli.md): one point per line, `x y z` separated by spaces, tabs or commas; `#` starts a
+// Points files (docs/cli.md): one point per line (pairs files: two points per line), `x y z` separated by spaces, tabs or commas; `#` starts a
 // comment that runs to the end of the line; blank lines are skipped. Coordinates are in model units.
 // The writer prints shortest round-trip decimals, so reading back a written file gives the same doubles.
 #pragma once
@@ -18,6 +18,13 @@ kernel::PointsN3<double> read_points(const std::string& path);
 
 /// Same from a stream (e.g. std::cin); `source_name` stands for the file in messages ("<stdin>").
 kernel::PointsN3<double> read_points(std::istream& in, const std::string& source_name);
+
+/// Pairs of points, one per row: x y z x' y' z' (a point and where it should go: `ffd lattice drag --pairs`).
+using PointPairs = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+
+/// Reads a pairs file: the points file's syntax with six numbers per line. Throws as read_points.
+PointPairs read_point_pairs(const std::string& path);
+PointPairs read_point_pairs(std::istream& in, const std::string& source_name);
 
 /// Writes n points (row-major xyz, 3n values) as "x y z" lines with round-trip precision. NaN prints as
 /// "nan". Sets the stream's failbit on a write error (the caller checks the stream).
