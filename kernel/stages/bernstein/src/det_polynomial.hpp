@@ -7,6 +7,8 @@
 
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
+#include <array>
+
 namespace ffd::kernel::detail {
 
 /// det [Fs(a) Ft(b) Fu(c)] / det M over [0,1]^3, degree (3l-1, 3m-1, 3n-1). `abs_poly` (may be null) receives the
@@ -14,5 +16,12 @@ namespace ffd::kernel::detail {
 /// Throws InvalidArgument when the lattices differ in frame or degree.
 BernsteinPoly3 mixed_det_jacobian_polynomial(const BernsteinLattice& a, const BernsteinLattice& b,
                                              const BernsteinLattice& c, BernsteinPoly3* abs_poly);
+
+/// The four Bernstein coefficients in the path parameter of det J along P(t) = (1 - t) a + t b, t in [0, 1]:
+/// b[0] = det[a a a], b[1] = (det[b a a] + det[a b a] + det[a a b]) / 3, b[2] likewise with two b's, b[3] = det[b b b]
+/// (det[x y z] = mixed_det_jacobian_polynomial(x, y, z)), and their rounding companions in abs. The four cross
+/// products Ft(x) × Fu(y) are shared by the eight determinants.
+void path_det_blossom(const BernsteinLattice& a, const BernsteinLattice& b, std::array<BernsteinPoly3, 4>& out,
+                      std::array<BernsteinPoly3, 4>& abs);
 
 }  // namespace ffd::kernel::detail

@@ -37,24 +37,10 @@ struct PathBox {
 };
 
 P3 lin(const P3& a, double wa, const P3& b, double wb) { return P3::sum(a.scaled(wa), b.scaled(wb)); }
-P3 average3(const P3& x, const P3& y, const P3& z) { return P3::sum(P3::sum(x, y), z).scaled(1.0 / 3.0); }
 
 PathBox initial_box(const BernsteinLattice& a, const BernsteinLattice& b) {
   PathBox box;
-  using detail::mixed_det_jacobian_polynomial;
-  P3 x, y, z, ax, ay, az;
-  box.b[0] = mixed_det_jacobian_polynomial(a, a, a, &box.abs[0]);
-  box.b[3] = mixed_det_jacobian_polynomial(b, b, b, &box.abs[3]);
-  x = mixed_det_jacobian_polynomial(b, a, a, &ax);
-  y = mixed_det_jacobian_polynomial(a, b, a, &ay);
-  z = mixed_det_jacobian_polynomial(a, a, b, &az);
-  box.b[1] = average3(x, y, z);
-  box.abs[1] = average3(ax, ay, az);
-  x = mixed_det_jacobian_polynomial(a, b, b, &ax);
-  y = mixed_det_jacobian_polynomial(b, a, b, &ay);
-  z = mixed_det_jacobian_polynomial(b, b, a, &az);
-  box.b[2] = average3(x, y, z);
-  box.abs[2] = average3(ax, ay, az);
+  detail::path_det_blossom(a, b, box.b, box.abs);
   box.lo = Vec3::Zero();
   box.hi = Vec3::Ones();
   box.t0 = 0.0;
@@ -139,7 +125,7 @@ PathCertificate certify_path(const BernsteinLattice& from, const BernsteinLattic
   };
 
   double limit = 1.0;  // t*: every sub-box meeting [0, limit) is proven, so far
-  bool undecided = false;
+  bool undecided = false, budget_spent = false;
   double lower = std::numeric_limits<double>::infinity();
   std::vector<PathBox> stack;
   stack.push_back(std::move(root));
@@ -189,6 +175,7 @@ PathCertificate certify_path(const BernsteinLattice& from, const BernsteinLattic
     }
     if (depth >= options.max_depth || cert.boxes_examined >= options.max_boxes) {
       undecided = true;
+      budget_spent = budget_spent || cert.boxes_examined >= options.max_boxes;
       limit = std::min(limit, box.t0);
       continue;
     }
@@ -213,11 +200,11 @@ PathCertificate certify_path(const BernsteinLattice& from, const BernsteinLattic
   } else if (cert.fold_t) {
     cert.verdict = Verdict::Fold;
     why << "det J = " << cert.fold->det << " at t = " << *cert.fold_t << "; det J > 0 proven for t in [0, " << limit << "]";
-    if (undecided) why << " (between them the budget of " << options.max_boxes << " sub-boxes ran out)";
+    if (budget_spent) why << " (between them the budget of " << options.max_boxes << " sub-boxes ran out)";
   } else {
     cert.verdict = Verdict::Undecided;
-    why << "det J > 0 proven for t in [0, " << limit << "]; the rest was not decided within " << options.max_boxes
-        << " sub-boxes and depth " << options.max_depth;
+    why << "det J > 0 proven for t in [0, " << limit << "]; the rest was not decided within "
+        << (budget_spent ? std::to_string(options.max_boxes) + " sub-boxes" : "depth " + std::to_string(options.max_depth));
   }
   cert.detail = why.str();
   if (options.progress) {
