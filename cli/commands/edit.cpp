@@ -167,11 +167,14 @@ void run_drag(const DragArgs& a) {
   const std::size_t stage = choose_stage(stack, a.common.stage, a.common.stack);
   std::vector<kernel::DragPair> pairs;
   for (std::size_t i = 0; i < a.from.size(); ++i)
-    pairs.push_back({Vec3(a.from[i][0], a.from[i][1], a.from[i][2]), Vec3(a.to[i][0], a.to[i][1], a.to[i][2])});
+    pairs.push_back({Vec3(a.from[i][0], a.from[i][1], a.from[i][2]), Vec3(a.to[i][0], a.to[i][1], a.to[i][2]),
+                     "--from/--to pair " + std::to_string(i + 1)});
   if (!a.pairs.empty()) {
-    const io::PointPairs p = io::read_point_pairs(a.pairs);
+    std::vector<long> lines;
+    const io::PointPairs p = io::read_point_pairs(a.pairs, &lines);
     for (Eigen::Index i = 0; i < p.rows(); ++i)
-      pairs.push_back({Vec3(p(i, 0), p(i, 1), p(i, 2)), Vec3(p(i, 3), p(i, 4), p(i, 5))});
+      pairs.push_back({Vec3(p(i, 0), p(i, 1), p(i, 2)), Vec3(p(i, 3), p(i, 4), p(i, 5)),
+                       a.pairs + ":" + std::to_string(lines[static_cast<std::size_t>(i)])});
     if (p.rows() == 0) throw Failure(kExitInvalidInput, a.pairs + ": no pair of points (expected \"x y z x' y' z'\" lines)");
   }
   for (const auto& pr : pairs)

@@ -142,7 +142,7 @@ TEST_CASE("edit_cli: pairs files, and refusals that name what is wrong", "[cli][
   // A source outside the lattice box: invalid input naming the pair.
   const auto outside = run("lattice drag " + quoted(fit) + " --from 200 10 8 --to 21 10 8 -o " + quoted(out));
   CHECK(outside.code == 1);
-  CHECK(outside.err.find("pair 1") != std::string::npos);
+  CHECK(outside.err.find("--from/--to pair 1") != std::string::npos);
   CHECK(outside.err.find("outside stage 0's box") != std::string::npos);
   // An implicit solid has no exact volume gradient: exit 2 with the way forward.
   std::ofstream(path("ball.json")) << R"({"format": "ffd-implicit", "version": 1, "solid": {"type": "sphere", "radius": 5, "translate": [20, 10, 8]}})";

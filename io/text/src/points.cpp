@@ -90,7 +90,8 @@ void parse_line(std::string_view text, const std::string& source, long line, std
   for (int c = 0; c < columns; ++c) xyz.push_back(parse_coordinate(tokens[c], c + 1, source, line));
 }
 
-std::vector<double> read_columns(std::istream& in, const std::string& source_name, int columns) {
+std::vector<double> read_columns(std::istream& in, const std::string& source_name, int columns,
+                                 std::vector<long>* lines = nullptr) {
   std::vector<double> xyz;
   std::string text;
   long line = 0;
@@ -99,7 +100,9 @@ std::vector<double> read_columns(std::istream& in, const std::string& source_nam
     std::string_view view(text);
     const std::size_t hash = view.find('#');
     if (hash != std::string_view::npos) view = view.substr(0, hash);
+    const std::size_t before = xyz.size();
     parse_line(view, source_name, line, xyz, columns);
+    if (lines && xyz.size() != before) lines->push_back(line);
   }
   if (in.bad()) throw IoError(source_name, source_name + ": cannot read: read error");
   return xyz;
@@ -126,15 +129,16 @@ kernel::PointsN3<double> read_points(const std::string& path) {
   return read_points(in, path);
 }
 
-PointPairs read_point_pairs(std::istream& in, const std::string& source_name) {
-  const std::vector<double> v = read_columns(in, source_name, 6);
+PointPairs read_point_pairs(std::istream& in, const std::string& source_name, std::vector<long>* lines) {
+  if (lines) lines->clear();
+  const std::vector<double> v = read_columns(in, source_name, 6, lines);
   const auto n = static_cast<Eigen::Index>(v.size() / 6);
   return Eigen::Map<const PointPairs>(v.data(), n, 6);
 }
 
-PointPairs read_point_pairs(const std::string& path) {
+PointPairs read_point_pairs(const std::string& path, std::vector<long>* lines) {
   std::ifstream in = open_text(path);
-  return read_point_pairs(in, path);
+  return read_point_pairs(in, path, lines);
 }
 
 void write_points(std::ostream& out, const double* xyz, std::size_t n) {

@@ -565,6 +565,13 @@ def points_cases():
     case("points_overflow.txt", "0 0 1e400\n", "map {good_stack} {file}", [":1: ", "out of range"])
     case("points_four.txt", "0 0 0 0\n", "map {good_stack} {file}", [":1: ", "more than 3 coordinates"])
     case("points_trailing_comma.txt", "0, 0, 0,\n", "map {good_stack} {file}", [":1: ", "',' at the end of the line"])
+    # Pairs files of `lattice drag --pairs` (the points syntax, six numbers a line); good_stack's box is [-1, 2]^3.
+    drag = "lattice drag {good_stack} --pairs {file} -o {out}.json"
+    case("pairs_five.txt", "0 0 0 0.1 0 0\n0 0 0 0 0\n", drag, [":2: ", "expected 6 coordinates", "found 5"], category="points")
+    case("pairs_seven.txt", "0 0 0 0.1 0 0 0\n", drag, [":1: ", "more than 6 coordinates"], category="points")
+    case("pairs_nan.txt", "# from to\n0 0 0 nan 0 0\n", drag, [":2: ", "coordinate 4 ('nan') is not a finite number"], category="points")
+    case("pairs_empty.txt", "# nothing here\n\n", drag, ["no pair of points"], category="points")
+    case("pairs_outside.txt", "0 0 0 0.1 0 0\n\n5 5 5 5 5 6\n", drag, [":3: ", "lies outside stage 0's box"], category="points")
 
 
 def implicit_cases():

@@ -53,6 +53,10 @@ void basis_row(const BernsteinLattice& L, const FreePoints& fp, const Vec3& stu,
   }
 }
 
+std::string pair_name(const std::vector<DragPair>& pairs, int i) {
+  return pairs[i].label.empty() ? "pair " + std::to_string(i + 1) : pairs[i].label;
+}
+
 double norm_of(const std::vector<Vec3>& v) {
   double s = 0.0;
   for (const Vec3& p : v) s += p.squaredNorm();
@@ -136,7 +140,7 @@ EditResult drag(const DeformationStack& stack, std::size_t stage, const std::vec
     for (std::size_t s = 0; s < stage; ++s) y = stack.stage(s).map(y);
     const Vec3 stu = L.frame().to_local(y);
     if (!in_unit_cube(stu, 1e-12))
-      throw InvalidArgument("drag: pair " + std::to_string(i + 1) + ": the point " + point_text(pairs[i].from) +
+      throw InvalidArgument("drag: " + pair_name(pairs, i) + ": the point " + point_text(pairs[i].from) +
                             " lies outside stage " + std::to_string(stage) + "'s box" +
                             (stage > 0 ? " after the stages before it (at " + point_text(y) + ")" : std::string()) +
                             "; only points inside the lattice box can be dragged");
@@ -144,7 +148,7 @@ EditResult drag(const DeformationStack& stack, std::size_t stage, const std::vec
     for (std::size_t s = stack.size(); s-- > stage + 1;) {
       const InverseResult inv = stack.stage(s).inverse(z, options.inverse);
       if (!inv.ok())
-        throw InvalidArgument("drag: pair " + std::to_string(i + 1) + ": the target " + point_text(pairs[i].to) +
+        throw InvalidArgument("drag: " + pair_name(pairs, i) + ": the target " + point_text(pairs[i].to) +
                               " has no preimage through stage " + std::to_string(s) + " (" +
                               std::string(stack.stage(s).type()) + ")");
       z = inv.point;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace ffd::io {
 
@@ -22,9 +23,10 @@ kernel::PointsN3<double> read_points(std::istream& in, const std::string& source
 /// Pairs of points, one per row: x y z x' y' z' (a point and where it should go: `ffd lattice drag --pairs`).
 using PointPairs = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
 
-/// Reads a pairs file: the points file's syntax with six numbers per line. Throws as read_points.
-PointPairs read_point_pairs(const std::string& path);
-PointPairs read_point_pairs(std::istream& in, const std::string& source_name);
+/// Reads a pairs file: the points file's syntax with six numbers per line. Throws as read_points. `lines`, when not
+/// null, receives the line number of each pair (for messages about a pair).
+PointPairs read_point_pairs(const std::string& path, std::vector<long>* lines = nullptr);
+PointPairs read_point_pairs(std::istream& in, const std::string& source_name, std::vector<long>* lines = nullptr);
 
 /// Writes n points (row-major xyz, 3n values) as "x y z" lines with round-trip precision. NaN prints as
 /// "nan". Sets the stream's failbit on a write error (the caller checks the stream).

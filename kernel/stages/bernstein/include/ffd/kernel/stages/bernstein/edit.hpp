@@ -76,6 +76,8 @@ FreePoints free_control_points(const BernsteinLattice& lattice, int rest_layers 
 struct DragPair {
   Vec3 from;
   Vec3 to;
+  /// How messages name the pair ("pairs.txt:3"); empty: "pair N", N from 1.
+  std::string label;
 };
 
 /// The volume of a solid after a stack, and its gradient with respect to one lattice stage's control points. The
