@@ -92,6 +92,8 @@ find_package(CLI11 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(PNG REQUIRED)
+# expat (libexpat1-dev): the AMF reader's XML parser (io/mesh/src/read_amf.cpp).
+find_package(EXPAT REQUIRED)
 # Highway (libhwy-dev 1.0.3): the evaluation core's SIMD code for every target, chosen at run time.
 find_package(hwy 1.0 REQUIRED)
 

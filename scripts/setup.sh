@@ -8,7 +8,7 @@ packages=(
   cmake g++ make pkg-config
   libeigen3-dev libtbb-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libopenvdb-dev libboost-iostreams-dev python3-imath
-  nlohmann-json3-dev libcli11-dev catch2 libbenchmark-dev libpng-dev lib3mf-dev
+  nlohmann-json3-dev libcli11-dev catch2 libbenchmark-dev libpng-dev lib3mf-dev libexpat1-dev
   libhwy-dev
   clang-14 libfuzzer-14-dev llvm-14 time
   "$@"

@@ -1,5 +1,6 @@
 # ffd_io_mesh: mesh files. read.cpp is the CGAL translation unit (CGAL polygon-soup readers); the writers and our own
-# grammar checks (syntax.cpp, the entry point; syntax/, one file per grammar) need no CGAL.
+# grammar checks (syntax.cpp, the entry point; syntax/, one file per grammar) need no CGAL. read_amf.cpp is the one
+# that includes expat (Debian: libexpat1-dev), linked privately.
 add_library(ffd_io_mesh STATIC
   src/read.cpp
   src/syntax.cpp
@@ -9,9 +10,10 @@ add_library(ffd_io_mesh STATIC
   src/syntax/ply.cpp
   src/write.cpp
   src/read_3mf.cpp
+  src/read_amf.cpp
 )
 target_include_directories(ffd_io_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ffd_io_mesh PUBLIC ffd_io_core ffd_solids_mesh PRIVATE CGAL::CGAL)
+target_link_libraries(ffd_io_mesh PUBLIC ffd_io_core ffd_solids_mesh PRIVATE CGAL::CGAL EXPAT::EXPAT)
 # 3MF through CGAL's reader needs lib3mf 1.8 (Debian: lib3mf-dev; no CMake config, and its pkg-config file
 # names libzip as a public dependency it does not need). Without it the build still works and refuses .3mf
 # files with a message saying so.
