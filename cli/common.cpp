@@ -2,6 +2,7 @@
 
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/paths.hpp"
+#include "ffd/io/mesh/file.hpp"
 #include "ffd/io/solid/file.hpp"
 #include "ffd/solids/core/validity.hpp"
 
@@ -85,6 +86,11 @@ std::string format_double(double v) {
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
+}
+
+void print_mesh_warnings(const std::string& path, const io::MeshReadReport& report) {
+  for (const std::string& w : report.warnings) std::cerr << "ffd: warning: " << path << ": " << w << "\n";
+  for (const std::string& w : report.repair.warnings) std::cerr << "ffd: warning: " << path << ": " << w << "\n";
 }
 
 std::unique_ptr<solids::Solid> load_solid_file(const std::string& path, bool allow_self_intersections, const std::string& grid) {

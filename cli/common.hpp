@@ -15,6 +15,9 @@
 namespace ffd::kernel {
 class DeformationStack;
 }  // namespace ffd::kernel
+namespace ffd::io {
+struct MeshReadReport;
+}  // namespace ffd::io
 namespace ffd::solids {
 class Solid;
 class VdbSolid;
@@ -60,6 +63,10 @@ CLI::App* lattice_parent(CLI::App& app);
 /// stderr is a terminal (empty otherwise): "\rWHAT: NN%", one update per percent. The libraries call a progress
 /// hook from the calling thread only (ffd/kernel/progress.hpp); the lock keeps it safe for any other caller too.
 std::function<bool(double)> terminal_progress(const std::string& what);
+
+/// The warnings of io::read_mesh (an extension that disagrees with the content, an AMF unit, the repair's) on
+/// stderr, one "ffd: warning: PATH: ..." line each, as load_solid_file prints them.
+void print_mesh_warnings(const std::string& path, const io::MeshReadReport& report);
 
 /// Any SOLID file (io::load_solid) for a command: --grid checked, warnings printed on stderr.
 std::unique_ptr<solids::Solid> load_solid_file(const std::string& path, bool allow_self_intersections, const std::string& grid);

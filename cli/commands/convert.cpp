@@ -90,7 +90,7 @@ std::unique_ptr<solids::VdbSolid> level_set_of_file(const std::string& in, const
     return with_voxel_guard(in, lo.max_voxels, [&] { return solids::implicit_to_level_set(f, lo); });
   }
   io::MeshReadResult m = io::read_mesh(in);
-  for (const std::string& w : m.report.repair.warnings) std::cerr << "ffd: warning: " << in << ": " << w << "\n";
+  print_mesh_warnings(in, m.report);
   Box3 b;
   for (const Vec3& v : m.mesh.vertices) b.extend(v);
   lo.voxel_size = voxel > 0 ? voxel : default_voxel(b);
@@ -112,12 +112,16 @@ struct ConvertArgs {
 
 void run_convert(const ConvertArgs& a) {
   const std::string ie = io::file_extension(a.in), oe = io::file_extension(a.out);
-  const bool in_mesh = io::is_mesh_file_extension(ie) || ie == ".3mf", out_mesh = io::is_mesh_file_extension(oe);
+  const bool in_mesh = io::is_mesh_input_extension(ie), out_mesh = io::is_mesh_output_extension(oe);
   if (a.voxel != 0.0 && !(a.voxel > 0.0 && std::isfinite(a.voxel))) throw Failure(kExitUsage, "--voxel must be a positive number (model units)");
   if (!(a.half_width >= 2.0 && a.half_width <= 64.0)) throw Failure(kExitUsage, "--half-width must be between 2 and 64 voxels");
   if (!(a.adaptivity >= 0.0 && a.adaptivity <= 1.0)) throw Failure(kExitUsage, "--adaptivity must be between 0 and 1");
-  if (!(in_mesh || ie == ".vdb" || ie == ".json")) throw Failure(kExitUsage, a.in + ": IN must be a mesh (.stl .off .obj .ply .3mf), a .vdb level set or an implicit .json");
-  if (!(out_mesh || oe == ".vdb")) throw Failure(kExitUsage, a.out + ": OUT must be a mesh (.stl .off .obj .ply) or a .vdb level set");
+  if (!(in_mesh || ie == ".vdb" || ie == ".json"))
+    throw Failure(kExitUsage, a.in + ": IN must be a mesh (" + io::extension_list(io::mesh_input_extensions()) +
+                                  "), a .vdb level set or an implicit .json");
+  if (!(out_mesh || oe == ".vdb"))
+    throw Failure(kExitUsage, a.out + ": OUT must be a mesh (" + io::extension_list(io::mesh_output_extensions()) +
+                                   ") or a .vdb level set");
   if ((in_mesh && out_mesh) || (ie == ".vdb" && oe == ".vdb"))
     throw Failure(kExitUsage, "convert changes the representation: mesh <-> level set, or implicit -> either");
   check_grid_option(a.in, a.grid);
@@ -159,7 +163,8 @@ const Registrar kRegistrar(60, [](CLI::App& app) {
   {
     auto args = std::make_shared<ConvertArgs>();
     CLI::App* cmd = app.add_subcommand("convert", "Mesh <-> level set, implicit -> level set or mesh");
-    cmd->add_option("IN", args->in, "Input: mesh (.stl .off .obj .ply .3mf), level set (.vdb) or implicit (.json)")->required();
+    cmd->add_option("IN", args->in, "Input: mesh (" + io::extension_list(io::mesh_input_extensions()) +
+                                        "), level set (.vdb) or implicit (.json)")->required();
     cmd->add_option("OUT", args->out, "Output: level set (.vdb) or mesh")->required();
     cmd->add_option("--voxel", args->voxel, "Voxel size, model units (default: 1/200 of the longest side)");
     cmd->add_option("--half-width", args->half_width, "Narrow-band half width, voxels (default 3)");

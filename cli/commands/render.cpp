@@ -7,6 +7,7 @@
 
 #include "ffd/demo/png.hpp"
 #include "ffd/demo/render.hpp"
+#include "ffd/io/mesh/file.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
@@ -100,7 +101,8 @@ void run_render(const RenderArgs& a) {
 const Registrar kRegistrar(65, [](CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "A shaded PNG of a (deformed) solid, with the stack's lattices if asked");
-  cmd->add_option("SOLID", args->in, "Solid (.stl .off .obj .ply .3mf, .vdb, or an implicit .json)")->required();
+  cmd->add_option("SOLID", args->in, "Solid (" + io::extension_list(io::mesh_input_extensions()) + ", .vdb, or an implicit .json)")
+      ->required();
   cmd->add_option("--stack", args->stack, "Deformation stack (JSON); the picture shows the deformed solid");
   cmd->add_option("-o,--out", args->out, "Output PNG (default render.png; written atomically)");
   cmd->add_flag("--lattices", args->lattices, "Draw the lattice stages' control nets");

@@ -127,7 +127,7 @@ void warp_to_mesh(const WarpArgs& a, const std::string& in_ext, const std::strin
     solid = std::make_unique<solids::MeshSolid>(solid_mesh_of_level_set(*ls, a.adaptivity, a.in));
   } else {
     io::MeshReadResult read = io::read_mesh(a.in);
-    for (const std::string& w : read.report.repair.warnings) std::cerr << "ffd: warning: " << a.in << ": " << w << "\n";
+    print_mesh_warnings(a.in, read.report);
     try {
       solid = std::make_unique<solids::MeshSolid>(std::move(read.mesh), read.report.repair.shells);
     } catch (const kernel::InvalidArgument& e) {
@@ -170,16 +170,18 @@ void warp_to_mesh(const WarpArgs& a, const std::string& in_ext, const std::strin
 void run_warp(const WarpArgs& a) {
   check_grid_option(a.in, a.grid);
   const std::string in_ext = io::file_extension(a.in), out_ext = io::file_extension(a.out);
-  const bool in_mesh = io::is_mesh_file_extension(in_ext) || in_ext == ".3mf";
+  const bool in_mesh = io::is_mesh_input_extension(in_ext);
   if (in_ext == ".vdb" && out_ext == ".vdb") {
     if (a.adaptivity_given) throw Failure(kExitUsage, "--adaptivity applies to a level set warped to a mesh (OUT a mesh file)");
     warp_level_set_file(a);
     return;
   }
   if (!in_mesh && in_ext != ".vdb")
-    throw Failure(kExitUsage, a.in + ": warp needs a mesh (.stl .off .obj .ply .3mf) or a level set (.vdb)");
-  if (!io::is_mesh_file_extension(out_ext))
-    throw Failure(kExitUsage, a.out + ": OUT must be a mesh file (.stl .off .obj .ply), or a .vdb when IN is a level set");
+    throw Failure(kExitUsage, a.in + ": warp needs a mesh (" + io::extension_list(io::mesh_input_extensions()) +
+                                  ") or a level set (.vdb)");
+  if (!io::is_mesh_output_extension(out_ext))
+    throw Failure(kExitUsage, a.out + ": OUT must be a mesh file (" + io::extension_list(io::mesh_output_extensions()) +
+                                  "), or a .vdb when IN is a level set");
   warp_to_mesh(a, in_ext, out_ext);
 }
 
@@ -187,7 +189,7 @@ void add_commands(CLI::App& app) {
   {
     auto args = std::make_shared<WarpArgs>();
     CLI::App* cmd = app.add_subcommand("warp", "Deformed solid written to OUT (mesh -> mesh, .vdb -> .vdb or mesh)");
-    cmd->add_option("IN", args->in, "Input solid (.stl .off .obj .ply .3mf, or .vdb)")->required();
+    cmd->add_option("IN", args->in, "Input solid (" + io::extension_list(io::mesh_input_extensions()) + ", or .vdb)")->required();
     cmd->add_option("OUT", args->out, "Output file (a mesh, or a .vdb for a .vdb IN; written atomically)")->required();
     cmd->add_option("--stack", args->stack, "Deformation stack (JSON)")->required();
     CLI::Option* tol = cmd->add_option("--tolerance", args->tolerance,

@@ -1,8 +1,9 @@
-# ffd_io_mesh: mesh files. read.cpp is the CGAL translation unit (CGAL polygon-soup readers); the writers and our own
-# grammar checks (syntax.cpp, the entry point; syntax/, one file per grammar) need no CGAL. read_amf.cpp is the one
-# that includes expat (Debian: libexpat1-dev), linked privately.
+# ffd_io_mesh: mesh files. read.cpp is the CGAL translation unit (CGAL polygon-soup readers); the writers, the
+# format sniffer (sniff.cpp) and our own grammar checks (syntax.cpp, the entry point; syntax/, one file per grammar)
+# need no CGAL. read_amf.cpp is the one that includes expat (Debian: libexpat1-dev), linked privately.
 add_library(ffd_io_mesh STATIC
   src/read.cpp
+  src/sniff.cpp
   src/syntax.cpp
   src/syntax/stl.cpp
   src/syntax/off.cpp

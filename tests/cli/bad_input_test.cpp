@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // The categories the test cases below run; a manifest category outside this list would silently go untested.
-const std::set<std::string> kCategories = {"stl", "off", "obj", "ply", "3mf", "empty", "open", "nonmanifold", "zeroarea",
-                                           "stack", "stackguard", "points", "stackresult", "implicit",
+const std::set<std::string> kCategories = {"stl", "off", "obj", "ply", "3mf", "amf", "sniff", "empty", "open",
+                                           "nonmanifold", "zeroarea", "stack", "stackguard", "points", "stackresult", "implicit",
                                            "implicitguard", "vdb", "voxelguard"};
 
 const fs::path kCorpus = fs::path(FFD_TEST_DATA_DIR) / "bad";
@@ -248,6 +248,15 @@ TEST_CASE("bad_input: malformed OFF and OBJ files are refused with the line name
 
 TEST_CASE("bad_input: malformed PLY and 3MF files and empty files are refused", "[cli][bad_input]") {
   run_categories({"ply", "3mf", "empty"});
+}
+
+TEST_CASE("bad_input: malformed AMF files are refused with the line, the object and the element named", "[cli][bad_input]") {
+  run_categories({"amf"});
+}
+
+TEST_CASE("bad_input: content that is no mesh format is refused saying what it looks like, whatever the extension",
+          "[cli][bad_input]") {
+  run_categories({"sniff"});
 }
 
 TEST_CASE("bad_input: open, non-manifold and zero-area meshes are refused as solids", "[cli][bad_input]") {

@@ -1,12 +1,15 @@
 // Reading mesh files through CGAL's polygon-soup readers (STL, OFF, OBJ, PLY), with our own checks of what the
 // readers let through (face indices, non-finite coordinates) and messages that name the file, then the repair of
-// solids::repair_polygon_soup. The CGAL translation unit of ffd_io_mesh.
+// solids::repair_polygon_soup. The format is the one the content shows (sniff.hpp); 3MF and AMF have readers of
+// their own (read_3mf.cpp, read_amf.cpp). The CGAL translation unit of ffd_io_mesh.
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/core/paths.hpp"
 #include "ffd/io/mesh/file.hpp"
 #include "syntax.hpp"
 #include "ffd/solids/mesh/solid.hpp"
 #include "read_3mf.hpp"
+#include "read_amf.hpp"
+#include "sniff.hpp"
 
 #include <Eigen/Geometry>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -57,8 +60,30 @@ long find_non_finite_line(const std::string& path) {
 
 }  // namespace
 
-bool is_mesh_file_extension(const std::string& ext) {
-  return ext == ".stl" || ext == ".off" || ext == ".obj" || ext == ".ply";
+const std::vector<std::string>& mesh_input_extensions() {
+  static const std::vector<std::string> kExtensions{".stl", ".off", ".obj", ".ply", ".3mf", ".amf"};
+  return kExtensions;
+}
+
+const std::vector<std::string>& mesh_output_extensions() {
+  static const std::vector<std::string> kExtensions{".stl", ".off", ".obj", ".ply"};
+  return kExtensions;
+}
+
+bool is_mesh_input_extension(const std::string& ext) {
+  const auto& e = mesh_input_extensions();
+  return std::find(e.begin(), e.end(), ext) != e.end();
+}
+
+bool is_mesh_output_extension(const std::string& ext) {
+  const auto& e = mesh_output_extensions();
+  return std::find(e.begin(), e.end(), ext) != e.end();
+}
+
+std::string extension_list(const std::vector<std::string>& extensions) {
+  std::string s;
+  for (const std::string& e : extensions) s += (s.empty() ? "" : " ") + e;
+  return s;
 }
 
 std::string MeshReadReport::summary() const {
@@ -76,10 +101,10 @@ std::string MeshReadReport::summary() const {
   return s;
 }
 
-solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_out) {
+solids::PolygonSoup read_mesh_soup(const std::string& path, MeshReadReport* report) {
   const std::string ext = file_extension(path);
-  if (!is_mesh_file_extension(ext) && ext != ".3mf")
-    throw ParseError(path, "not a mesh file: the extension must be .stl, .off, .obj, .ply or .3mf");
+  if (!is_mesh_input_extension(ext))
+    throw ParseError(path, "not a mesh file: the extension must be one of " + extension_list(mesh_input_extensions()));
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw IoError(path, path + ": cannot open: no such file");
   if (S_ISDIR(st.st_mode)) throw IoError(path, path + ": cannot open: is a directory");
@@ -88,26 +113,43 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
     if (!probe) throw IoError(path, path + ": cannot open: permission denied or unreadable");
   }
   if (st.st_size == 0) throw ParseError(path, "empty file");
-  if (ext == ".3mf") {  // a zip container: lib3mf does the parsing (mesh_read_3mf.cpp)
-    if (format_out) *format_out = "3mf";
+  // The content decides the grammar; the extension only said "a mesh" (docs/design.md §6).
+  const detail::MeshFormatChoice choice = detail::choose_mesh_format(path, ext, static_cast<long long>(st.st_size));
+  if (report && !choice.warning.empty()) report->warnings.push_back(choice.warning);
+  if (choice.format == detail::MeshFormat::ThreeMf) {  // a zip container: lib3mf does the parsing (read_3mf.cpp)
+    if (report) report->format = "3mf";
     return detail::read_3mf_soup(path);
   }
-  std::string format = ext.substr(1);
+  if (choice.format == detail::MeshFormat::Amf) {
+    detail::AmfSoup amf = detail::read_amf_soup(path);
+    if (report) {
+      report->format = "amf";
+      report->unit = amf.unit;
+      if (amf.unit != "millimeter")
+        report->warnings.push_back("AMF unit '" + amf.unit +
+                                   "': coordinates are read as written, in model units, not converted to millimeters");
+    }
+    return std::move(amf.soup);
+  }
+  const detail::MeshFormat grammar = choice.format;
+  const bool stl = grammar == detail::MeshFormat::Stl || grammar == detail::MeshFormat::StlAscii ||
+                   grammar == detail::MeshFormat::StlBinary;
   // Our own syntax pass first: precise messages, and counts bounded by the file size before CGAL allocates.
-  const bool binary_stl = detail::check_mesh_syntax(path, ext, static_cast<long long>(st.st_size)).binary_stl;
-  if (ext == ".stl") format = binary_stl ? "stl_binary" : "stl_ascii";
-  if (format_out) *format_out = format;
+  const bool binary_stl = detail::check_mesh_syntax(path, grammar, static_cast<long long>(st.st_size)).binary_stl;
+  std::string format = grammar == detail::MeshFormat::Off ? "off" : grammar == detail::MeshFormat::Obj ? "obj" : "ply";
+  if (stl) format = binary_stl ? "stl_binary" : "stl_ascii";
+  if (report) report->format = format;
 
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
   bool ok = false;
   const auto np = CGAL::parameters::verbose(false);
-  if (ext == ".stl") {
+  if (stl) {
     std::ifstream in(path, std::ios::binary);
     ok = CGAL::IO::read_STL(in, points, polygons, np.use_binary_mode(binary_stl));
-  } else if (ext == ".off") {
+  } else if (grammar == detail::MeshFormat::Off) {
     ok = CGAL::IO::read_OFF(path, points, polygons, np);
-  } else if (ext == ".obj") {
+  } else if (grammar == detail::MeshFormat::Obj) {
     ok = CGAL::IO::read_OBJ(path, points, polygons, np);
   } else {
     ok = CGAL::IO::read_PLY(path, points, polygons, np);
@@ -150,7 +192,7 @@ solids::PolygonSoup read_mesh_soup(const std::string& path, std::string* format_
 
 MeshReadResult read_mesh(const std::string& path, const MeshReadOptions& options) {
   MeshReadResult out;
-  solids::PolygonSoup soup = read_mesh_soup(path, &out.report.format);
+  solids::PolygonSoup soup = read_mesh_soup(path, &out.report);
   if (soup.polygons.empty()) throw ParseError(path, "empty mesh: the file holds no faces");
   solids::MeshRepairOptions ro;
   ro.allow_self_intersections = options.allow_self_intersections;
@@ -177,6 +219,7 @@ std::unique_ptr<solids::Solid> load_mesh_solid(const std::string& path, const So
   ro.allow_self_intersections = options.allow_self_intersections;
   MeshReadResult r = read_mesh(path, ro);
   if (options.warnings) {
+    for (const std::string& w : r.report.warnings) options.warnings->push_back(path + ": " + w);
     for (const std::string& w : r.report.repair.warnings) options.warnings->push_back(path + ": " + w);
     const auto& rep = r.report.repair;
     if (rep.reoriented_polygons || rep.inverted_shells || rep.dropped_degenerate_faces || rep.dropped_duplicate_faces)

@@ -126,8 +126,9 @@ void write_ply(std::ostream& out, const solids::TriangleMesh& m) {
 
 void write_mesh(const std::string& path, const solids::TriangleMesh& mesh, const MeshWriteOptions& options) {
   const std::string ext = file_extension(path);
-  if (!is_mesh_file_extension(ext))
-    throw ParseError(path, "cannot write a mesh here: the extension must be .stl, .off, .obj or .ply");
+  if (!is_mesh_output_extension(ext))
+    throw ParseError(path, "cannot write a mesh here: the extension must be one of " + extension_list(mesh_output_extensions()) +
+                               " (3MF and AMF are read only)");
   for (const auto& t : mesh.triangles)
     for (auto v : t)
       if (v >= mesh.vertices.size()) throw kernel::InvalidArgument("write_mesh: triangle index out of range");

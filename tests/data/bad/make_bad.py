@@ -12,10 +12,12 @@ which need OpenVDB, and a CSG tree too deep to commit).
 Usage: python3 tests/data/bad/make_bad.py   (rewrites the corpus next to this script; python3, no modules
 beyond the standard library). The outputs are committed; rerun after changing a case.
 """
+import io
 import json
 import math
 import os
 import struct
+import zipfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASES = []
@@ -598,10 +600,90 @@ def implicit_cases():
          generated="deep_csg")
 
 
+def amf(vertices=CUBE_V, faces=CUBE_F, unit="millimeter"):
+    """A cube as OpenSCAD writes AMF, but one vertex and one triangle per line: vertex i on line 6 + i (list index
+    5 + i), triangle t on line 16 + t (list index 15 + t; with the default 8 vertices)."""
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>', '<amf unit="%s">' % unit, ' <object id="0">', '  <mesh>', '   <vertices>']
+    lines += ["    <vertex><coordinates><x>%s</x><y>%s</y><z>%s</z></coordinates></vertex>" % tuple(num(c) for c in v)
+              for v in vertices]
+    lines += ["   </vertices>", "   <volume>"]
+    lines += ["    <triangle><v1>%d</v1><v2>%d</v2><v3>%d</v3></triangle>" % tuple(f) for f in faces]
+    lines += ["   </volume>", "  </mesh>", " </object>", "</amf>"]
+    return lines
+
+
+def amf_cases():
+    """AMF (io/mesh/src/read_amf.cpp): expat's line numbers; vertices and triangles 0-based per object."""
+    a = amf()
+    b = list(a)
+    b[5 + 2] = "    <vertex><coordinates><y>1</y><z>0</z></coordinates></vertex>"
+    case("amf_missing_x.amf", text(b), "mass {file}", [":8: ", "object 0, vertex 2 has no <x> coordinate"])
+    b = list(a)
+    b[15 + 5] = "    <triangle><v1>1</v1><v2>2</v2><v3>8</v3></triangle>"
+    case("amf_index_out_of_range.amf", text(b), "mass {file}",
+         [":21: ", "object 0, triangle 5: <v3> 8 is out of range", "8 vertices"])
+    b = list(a)
+    b[5 + 4] = "    <vertex><coordinates><x>0</x><y>nan</y><z>1</z></coordinates></vertex>"
+    case("amf_nan.amf", text(b), "mass {file}", [":10: ", "object 0, vertex 4: non-finite coordinate <y> 'nan'"])
+    b = list(a)
+    b[5 + 6] = "    <vertex><coordinates><x>1</x><y>1</y><z>1e999</z></coordinates></vertex>"
+    case("amf_overflow.amf", text(b), "warp {file} {out}.stl --stack {good_stack}", [":12: ", "vertex 6: non-finite coordinate <z> '1e999'"])
+    b = list(a)
+    b[5 + 1] = "    <vertex><coordinates><x>1,5</x><y>0</y><z>0</z></coordinates></vertex>"
+    case("amf_not_a_number.amf", text(b), "mass {file}", [":7: ", "vertex 1: <x> '1,5' is not a number"])
+    b = list(a)
+    b[15 + 2] = "    <triangle><v1>3</v1><v2>-1</v2><v3>2</v3></triangle>"
+    case("amf_negative_index.amf", text(b), "mass {file}", [":18: ", "triangle 2: <v2> -1 is negative"])
+    b = list(a)
+    b[15 + 7] = "    <triangle><v1>3</v1><v3>2</v3></triangle>"
+    case("amf_triangle_two_indices.amf", text(b), "mass {file}", [":23: ", "triangle 7 has no <v2>"])
+    full = text(a)
+    cut = full.index("<triangle><v1>", full.index("<triangle>") + 600)
+    case("amf_truncated.amf", full[:cut + 20], "mass {file}", ["malformed XML", "truncated"])
+    b = list(a)
+    b[15 + 3] = "    <triangle><v1>0</v1><v2>1</v2><v3>2</v3>"
+    case("amf_unclosed_triangle.amf", text(b), "mass {file}", [":20: ", "<triangle> must be inside <volume>, not inside <triangle>"])
+    b = list(a)
+    b[15 + 3] = "    <triangle><v1>0</v1><v2>1</v2><v3>2</v3></triangel>"
+    case("amf_mismatched_tag.amf", text(b), "mass {file}", [":19: ", "malformed XML: mismatched tag"])
+    case("amf_no_triangles.amf", text(amf(faces=[])), "mass {file}", ["no triangles", "8 vertices"])
+    b = a[:-1] + [' <constellation id="1"><instance objectid="0"><deltax>5</deltax></instance></constellation>', "</amf>"]
+    case("amf_constellation.amf", text(b), "mass {file}", ["constellations", "not read"])
+    b = ['<?xml version="1.0"?>', '<model unit="millimeter">', "</model>"]
+    case("amf_wrong_root.amf", text(b), "mass {file}", [":2: ", "the root element is <model>, not <amf>"])
+    b = [a[0], '<!DOCTYPE amf [<!ENTITY e "1">]>'] + a[1:]
+    case("amf_doctype.amf", text(b), "mass {file}", [":2: ", "DOCTYPE"])
+    case("amf_open.amf", text(amf(faces=CUBE_F[:-1])), "mass {file}", ["not a closed surface", "boundary edge"],
+         category="open")
+    # OpenSCAD writes uncompressed AMF; the zip form (one .amf member) is refused with what to do.
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr(zipfile.ZipInfo("cube.amf", date_time=(2024, 1, 1, 0, 0, 0)), text(a))
+    case("amf_compressed.amf", buf.getvalue(), "mass {file}", ["compressed AMF", "'cube.amf'", "unzip it"])
+
+
+def sniff_cases():
+    """Mesh files are read by their content (docs/design.md section 6): what no mesh format explains is refused
+    saying what the first bytes look like; a damaged file of another format gets that format's message."""
+    case("sniff_text.stl", "This is a parts list, not a mesh.\n" + "bolt M4 x 12, 4 pieces\n" * 6, "mass {file}",
+         ["no mesh format read here", "begins with text 'This is a parts list, not a mesh. bolt M...'"])
+    case("sniff_binary.obj", bytes(range(0, 64)) * 4, "mass {file}",
+         ["no mesh format read here", "the bytes 00 01 02 03 04 05 06 07 ..."])
+    case("sniff_gzip.stl", b"\x1f\x8b\x08\x00" + bytes(96), "convert {file} {out}.vdb", ["gzip-compressed data", "decompress it"])
+    case("sniff_vdb.stl", b" BDV" + bytes(200), "mass {file}", ["an OpenVDB file", ".vdb"])
+    case("sniff_json.off", '{"format": "ffd-implicit"}\n', "mass {file}", ["JSON", ".json"])
+    b = off()
+    b[2 + 8 + 4] = "3 2 9 6"
+    case("sniff_off_named_stl.stl", text(b), "mass {file}", [":15: ", "face 4: vertex index 9 is out of range"])
+    # Text in place of the 3MF zip container.
+    case("sniff_not_a_3mf.3mf", "solid not really a 3mf\n", "mass {file}",
+         ["no mesh format read here", "begins with text 'solid not really a 3mf'"])
+
+
 def vdb_cases():
     case("vdb_not_a_vdb.vdb", "this is a text file, not OpenVDB\n", "mass {file}", ["not a readable VDB file"])
-    # 3MF is a zip container read by lib3mf; text in its place must be refused in one line.
-    case("mesh_not_a_3mf.3mf", "solid not really a 3mf\n", "mass {file}", ["not a readable 3MF file"],
+    # 3MF is a zip container read by lib3mf; a damaged one must be refused in one line.
+    case("mesh_damaged_3mf.3mf", b"PK\x03\x04" + bytes(26) + b"x" * 40, "mass {file}", ["not a readable 3MF file"],
          category="3mf")
     case("vdb_fog_volume.vdb", None, "mass {file}", ["no float level-set grid", "fog volume"], generated="fog_volume")
     case("vdb_vec3_grid.vdb", None, "mass {file}", ["no float level-set grid", "vec3s"], generated="vec3_grid")
@@ -635,6 +717,9 @@ def command_cases():
         ("stack_wrong_count.json", "classify {good_mesh} {good_points} --stack {file}", ["has 7 entries, expected 8"], "stack"),
         ("implicit_negative_radius.json", "lattice fit {file} --degree 1 1 1", ["solid (sphere)", "radius"], "implicit"),
         ("ply_nan.ply", "warp {file} {out}.ply --stack {good_stack}", [":16: ", "vertex 6", "non-finite value 'nan'"], "ply"),
+        ("amf_index_out_of_range.amf", "convert {file} {out}.vdb", [":21: ", "triangle 5: <v3> 8 is out of range"], "amf"),
+        ("amf_missing_x.amf", "check {good_stack} --solid {file}", [":8: ", "vertex 2 has no <x> coordinate"], "amf"),
+        ("sniff_text.stl", "warp {file} {out}.stl --stack {good_stack}", ["no mesh format read here"], "sniff"),
     ]
     for name, command, expect, category in extra:
         assert any(c["file"] == name for c in CASES), name
@@ -646,6 +731,8 @@ def main():
         if name not in ("make_bad.py", "good", "README.md"):
             os.remove(os.path.join(HERE, name))
     mesh_cases()
+    amf_cases()
+    sniff_cases()
     stack_cases()
     procedural_cases()
     points_cases()

@@ -1,5 +1,6 @@
-// Loading any kind of SOLID file by its extension (docs/cli.md): a mesh (.stl .off .obj .ply .3mf), a level set
-// (.vdb), or an implicit-solid description (.json). Each kind's own loader is declared in its library's header.
+// Loading any kind of SOLID file by its extension (docs/cli.md): a mesh (.stl .off .obj .ply .3mf .amf, whose format
+// its content decides, io/mesh), a level set (.vdb), or an implicit-solid description (.json). Each kind's own loader
+// is declared in its library's header.
 #pragma once
 
 #include "ffd/io/core/solid_options.hpp"
