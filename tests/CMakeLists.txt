@@ -43,7 +43,8 @@ ffd_add_test(ffd_test_mesh
   SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
           solids/mesh/classify_test.cpp
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
-          solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/fuzz_regressions_test.cpp
+          solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/sniff_test.cpp io/mesh/read_amf_test.cpp
+          io/mesh/fuzz_regressions_test.cpp
           cli/mesh_test.cpp
   LIBS ffd_io ffd_solids nlohmann_json::nlohmann_json)
 

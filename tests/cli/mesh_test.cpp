@@ -284,6 +284,45 @@ TEST_CASE("mesh_cli: warp takes a level set or a .3mf to a mesh, and --max-secon
   }
 }
 
+TEST_CASE("mesh_cli: a mesh is read by its content, the disagreeing extension a warning on stderr, AMF too",
+          "[cli][mesh_cli]") {
+  // The OFF export of the bracket named .stl: every command that reads a mesh reads it as OFF and says so.
+  const std::string misnamed = dir() + "/bracket_off.stl";
+  fs::copy_file(kData + "bracket.off", misnamed, fs::copy_options::overwrite_existing);
+  const Run ref = run("mass " + q(kData + "bracket.off") + " --json");
+  REQUIRE(ref.code == 0);
+  CHECK(ref.err.empty());
+  const double volume = nlohmann::json::parse(ref.out)["volume"].get<double>();
+  const std::string warning = "ffd: warning: " + misnamed + ": the content is OFF, not the STL its extension .stl names";
+  const Run m = run("mass " + q(misnamed) + " --json");
+  INFO(m.err);
+  REQUIRE(m.code == 0);
+  CHECK(m.err.find(warning) != std::string::npos);
+  CHECK(nlohmann::json::parse(m.out)["volume"].get<double>() == volume);
+  const std::string fit = dir() + "/fit_misnamed.json", warped = dir() + "/warped_misnamed.off";
+  const Run f = run("lattice fit " + q(misnamed) + " --degree 1 1 1 -o " + q(fit));
+  CHECK(f.code == 0);
+  CHECK(f.err.find(warning) != std::string::npos);
+  const Run w = run("warp " + q(misnamed) + " " + q(warped) + " --stack " + q(fit));
+  CHECK(w.code == 0);
+  CHECK(w.err.find(warning) != std::string::npos);
+  const Run c = run("convert " + q(misnamed) + " " + q(dir() + "/misnamed.vdb"));
+  CHECK(c.code == 0);
+  CHECK(c.err.find(warning) != std::string::npos);
+  // AMF through mass and warp (read only: not an OUT).
+  const Run a = run("mass " + q(kData + "two_boxes.amf") + " --json");
+  INFO(a.err);
+  REQUIRE(a.code == 0);
+  CHECK(a.err.empty());
+  CHECK(std::abs(nlohmann::json::parse(a.out)["volume"].get<double>() - 25.0) <= 1e-9);
+  const std::string fit_amf = dir() + "/fit_amf.json";
+  REQUIRE(run("lattice fit " + q(kData + "two_boxes.amf") + " --degree 1 1 1 -o " + q(fit_amf)).code == 0);
+  CHECK(run("warp " + q(kData + "two_boxes.amf") + " " + q(dir() + "/boxes.stl") + " --stack " + q(fit_amf)).code == 0);
+  const Run out_amf = run("warp " + q(kData + "two_boxes.amf") + " " + q(dir() + "/boxes.amf") + " --stack " + q(fit_amf));
+  CHECK(out_amf.code == 2);
+  CHECK(out_amf.err.find(".stl .off .obj .ply") != std::string::npos);
+}
+
 TEST_CASE("mesh_cli: OpenSCAD renders our warped STL minus a cube without CGAL errors", "[cli][mesh_cli][openscad]") {
   if (std::system("command -v openscad > /dev/null 2>&1") != 0) {
     WARN("openscad is not on PATH: skipping the real-client test (install it with apt-get install openscad)");

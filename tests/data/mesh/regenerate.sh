@@ -9,6 +9,7 @@ scad bracket.scad bracket_ascii.stl asciistl
 scad bracket.scad bracket_bin.stl binstl
 scad bracket.scad bracket.off off
 scad bracket.scad bracket.3mf 3mf
+scad bracket.scad bracket.amf amf
 scad holdout_bracket.scad holdout_bracket.off off
 scad polyhedron_inside_out.scad polyhedron_inside_out.stl asciistl
 scad polyhedron_mixed.scad polyhedron_mixed.off off
