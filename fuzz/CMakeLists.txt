@@ -14,7 +14,7 @@ add_custom_target(ffd_fuzzers)
 ffd_add_fuzzer(fuzz_stack_json LIBS ffd_io_stack)
 ffd_add_fuzzer(fuzz_points LIBS ffd_io_text)
 ffd_add_fuzzer(fuzz_implicit_json LIBS ffd_io_implicit)
-foreach(t stl stl_binary off obj ply)
+foreach(t stl stl_binary off obj ply amf)
   ffd_add_fuzzer(fuzz_mesh_${t} LIBS ffd_io_mesh)
 endforeach()
 

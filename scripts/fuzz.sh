@@ -22,7 +22,7 @@ rss_mb=${FFD_FUZZ_RSS_MB:-2048}
 timeout_s=${FFD_FUZZ_TIMEOUT:-10}
 
 all_targets=(fuzz_stack_json fuzz_implicit_json fuzz_points fuzz_mesh_stl fuzz_mesh_stl_binary fuzz_mesh_off
-             fuzz_mesh_obj fuzz_mesh_ply)
+             fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_amf)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")
 
@@ -42,7 +42,7 @@ fi
 kind_of() { case $1 in
   fuzz_stack_json) echo stack ;; fuzz_implicit_json) echo implicit ;; fuzz_points) echo points ;;
   fuzz_mesh_stl | fuzz_mesh_stl_binary) echo stl ;; fuzz_mesh_off) echo off ;; fuzz_mesh_obj) echo obj ;;
-  fuzz_mesh_ply) echo ply ;; *) echo "fuzz.sh: unknown target $1" >&2; exit 2 ;; esac; }
+  fuzz_mesh_ply) echo ply ;; fuzz_mesh_amf) echo amf ;; *) echo "fuzz.sh: unknown target $1" >&2; exit 2 ;; esac; }
 max_len_of() { case $1 in
   fuzz_stack_json | fuzz_implicit_json) echo 16384 ;; fuzz_points) echo 4096 ;;
   fuzz_mesh_stl_binary) echo 20000 ;; *) echo 8192 ;; esac; }
