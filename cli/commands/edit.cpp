@@ -64,7 +64,7 @@ const solids::TriangleMesh& mesh_of(const solids::Solid& solid, const std::strin
   const auto* mesh = dynamic_cast<const solids::MeshSolid*>(&solid);
   if (!mesh)
     throw Failure(kExitUsage, std::string(option) + " " + path + ": the volume is kept exactly for a mesh solid (.stl .off "
-                              ".obj .ply .3mf); convert a level set or an implicit solid first (ffd convert IN OUT.stl)");
+                              ".obj .ply .3mf .amf); convert a level set or an implicit solid first (ffd convert IN OUT.stl)");
   return mesh->mesh();
 }
 
@@ -261,7 +261,7 @@ void add_commands(CLI::App& app) {
     CLI::App* cmd = lattice->add_subcommand(
         "preserve-volume", "Least-norm change of a lattice's control points that gives the deformed solid its volume back");
     cmd->add_option("STACK", args->common.stack, "Stack file (JSON)")->required();
-    cmd->add_option("SOLID", args->solid, "Mesh solid (.stl .off .obj .ply .3mf)")->required();
+    cmd->add_option("SOLID", args->solid, "Mesh solid (.stl .off .obj .ply .3mf .amf)")->required();
     cmd->add_option("--target", args->target, "Volume to reach (default: the undeformed solid's)")
         ->each([args](const std::string&) { args->target_given = true; });
     add_common(cmd, args->common);
