@@ -25,6 +25,8 @@ Json edit_json(const kernel::EditResult& r, const EditOutcome& o, const kernel::
   j["t_star"] = r.path.t_star;
   j["t_written"] = optional_number(o.t_written);
   j["pairs"] = o.pairs;
+  j["moved"] = r.moved.size();
+  j["skipped_rest_points"] = r.skipped;
   j["free_points"] = r.free.indices.size();
   j["rest_layers"] = r.free.kept;
   j["constraints"] = r.constraints;
@@ -58,6 +60,7 @@ std::string edit_text(const kernel::EditResult& r, const EditOutcome& o) {
   s << "lattice " << o.command << " on stage " << r.stage << " of " << o.stack_path << ": " << r.free.indices.size()
     << " free control points";
   if (o.pairs) s << ", " << o.pairs << (o.pairs == 1 ? " pair" : " pairs");
+  if (!r.moved.empty()) s << ", " << r.moved.size() << " moved";
   s << "\n";
   if (o.pairs) {
     s << "  targets: " << (r.solvable ? "solvable, hit" : "not solvable (more constraints than free coordinates, or "

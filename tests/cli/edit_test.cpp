@@ -150,3 +150,88 @@ TEST_CASE("edit_cli: pairs files, and refusals that name what is wrong", "[cli][
   CHECK(imp.code == 2);
   CHECK(imp.err.find("ffd convert") != std::string::npos);
 }
+
+TEST_CASE("edit_cli: lattice points lists the net; lattice move moves only free points, certified", "[cli][edit_cli]") {
+  const std::string fit = fitted(kBracket, "fit_move.json");
+  const auto p = run("lattice points " + quoted(fit) + " --json");
+  REQUIRE(p.code == 0);
+  const auto j = json_of(p.out);
+  REQUIRE(j["points"].size() == 64u);
+  CHECK(j["free_points"] == 8);
+  // index = (i*(m+1) + j)*(n+1) + k, free exactly when every index is interior.
+  for (const auto& pt : j["points"]) {
+    const int i = pt["ijk"][0], jj = pt["ijk"][1], k = pt["ijk"][2];
+    CHECK(pt["index"] == (i * 4 + jj) * 4 + k);
+    CHECK(pt["free"] == (i >= 1 && i <= 2 && jj >= 1 && jj <= 2 && k >= 1 && k <= 2));
+    CHECK(pt["rest"] == pt["position"]);
+  }
+  const auto text = run("lattice points " + quoted(fit));
+  REQUIRE(text.code == 0);
+  CHECK(text.out.find("21  1 1 1") != std::string::npos);  // index 21 = (1, 1, 1)
+
+  const std::string moved = path("moved.json");
+  const auto m = run("lattice move " + quoted(fit) + " --ijk 2 1 2 --ijk 0 0 0 --by 0 0 3 -o " + quoted(moved) + " --json");
+  REQUIRE(m.code == 0);
+  const auto jm = json_of(m.out);
+  CHECK(jm["moved"] == 1);
+  CHECK(jm["skipped_rest_points"] == 1);  // (0, 0, 0) is a rest point
+  CHECK(jm["verdict"] == "valid");
+  CHECK(m.err.find("kept at rest") != std::string::npos);
+  const auto after = json_of(run("lattice points " + quoted(moved) + " --json").out);
+  const int idx = (2 * 4 + 1) * 4 + 2;
+  CHECK(after["points"][idx]["position"][2].get<double>() ==
+        Approx(after["points"][idx]["rest"][2].get<double>() + 3.0).epsilon(1e-15));
+  CHECK(after["points"][0]["position"] == after["points"][0]["rest"]);
+  CHECK(run("check " + quoted(moved) + " --solid " + quoted(kBracket)).code == 0);
+  // --near and --inside select by current position; a move that folds exits 3 and writes nothing. Moving the one
+  // point (1, 1, 1) by δ along x gives det J = 1 + (δ/44) B1'(s) B1(t) B1(u), whose minimum 1 - (δ/44)(4/9)^2 is 0 at
+  // δ = 44 (9/4)^2 = 222.75: the path of a 300 move folds at t = 222.75/300.
+  const std::string folded = path("move_folded.json");
+  fs::remove(folded);
+  const auto f = run("lattice move " + quoted(fit) + " --near 13 5 5 --radius 3 --by 300 0 0 -o " + quoted(folded) + " --json");
+  CHECK(f.code == 3);
+  CHECK_FALSE(fs::exists(folded));
+  CHECK(f.err.find("t* = ") != std::string::npos);
+  const double t_fold = 44.0 * (9.0 / 4.0) * (9.0 / 4.0) / 300.0;
+  const auto jf = json_of(f.out);
+  CHECK(jf["moved"] == 1);
+  CHECK(jf["t_star"].get<double>() <= t_fold);
+  CHECK(jf["t_star"].get<double>() >= t_fold - 1e-3);
+  const auto in = run("lattice move " + quoted(fit) + " --inside -5 -5 -5 50 50 50 --by 0 0 1 -o " + quoted(moved) + " --json");
+  REQUIRE(in.code == 0);
+  CHECK(json_of(in.out)["moved"] == 8);
+  // Usage errors.
+  CHECK(run("lattice move " + quoted(fit) + " --by 0 0 1 -o " + quoted(moved)).code == 2);
+  CHECK(run("lattice move " + quoted(fit) + " --ijk 4 0 0 --by 0 0 1 -o " + quoted(moved)).code == 2);
+  CHECK(run("lattice move " + quoted(fit) + " --near 1 1 1 --by 0 0 1 -o " + quoted(moved)).code == 2);
+  CHECK(run("lattice move " + quoted(fit) + " --ijk 0 0 0 --by 0 0 1 -o " + quoted(moved)).code == 1);  // none free
+}
+
+TEST_CASE("edit_cli: lattice export writes the net as OBJ lines or STL tubes", "[cli][edit_cli]") {
+  const std::string fit = fitted(kBracket, "fit_export.json");
+  const std::string moved = path("export_moved.json");
+  REQUIRE(run("lattice move " + quoted(fit) + " --ijk 1 1 1 --by 0 0 2 -o " + quoted(moved)).code == 0);
+  const std::string obj = path("net.obj"), stl = path("net.stl");
+  const auto o = run("lattice export " + quoted(moved) + " " + quoted(obj));
+  REQUIRE(o.code == 0);
+  const std::string text = ffd::test::slurp_file(obj);
+  std::size_t v = 0, l = 0;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    v += line.rfind("v ", 0) == 0;
+    l += line.rfind("l ", 0) == 0;
+  }
+  CHECK(v == 64u);
+  CHECK(l == 144u);  // 3 * 4 * 4 * 3 edges of a 4 x 4 x 4 net
+  CHECK(text.find("\nv -2 -2 -2\n") != std::string::npos);
+  const auto s = run("lattice export " + quoted(moved) + " " + quoted(stl) + " --radius 0.1");
+  REQUIRE(s.code == 0);
+  ffd::io::MeshReadOptions ro;
+  ro.allow_self_intersections = true;  // tubes meet at the control points: a picture, not a solid
+  const auto mesh = ffd::io::read_mesh(stl, ro);
+  CHECK(mesh.report.repair.inverted_shells == 0u);
+  CHECK(mesh.report.repair.reoriented_polygons == 0u);
+  CHECK(mesh.report.repair.shells == 64u + 144u);
+  CHECK(run("lattice export " + quoted(moved) + " " + quoted(path("net.3mf"))).code == 1);
+}

@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -146,6 +148,80 @@ void write_mesh(const std::string& path, const solids::TriangleMesh& mesh, const
       write_ply(out, mesh);
     }
   });
+}
+
+namespace {
+
+// A closed box (8 corners, 12 outward triangles): around each end c0, c1 the corners c ± a ± b, with a, b orthogonal
+// to c1 - c0 and a × b along c1 - c0 (right-handed), which the winding below assumes.
+void add_box(solids::TriangleMesh& m, const Vec3& c0, const Vec3& c1, const Vec3& a, const Vec3& b) {
+  const auto base = static_cast<std::uint32_t>(m.vertices.size());
+  // Corners 0..3 around the end c0, 4..7 around c1, in the order (-a-b), (+a-b), (+a+b), (-a+b).
+  for (const Vec3& c : {c0, c1}) {
+    m.vertices.push_back(c - a - b);
+    m.vertices.push_back(c + a - b);
+    m.vertices.push_back(c + a + b);
+    m.vertices.push_back(c - a + b);
+  }
+  static const std::uint32_t quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                            {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  for (const auto& q : quads) {
+    m.triangles.push_back({base + q[0], base + q[1], base + q[2]});
+    m.triangles.push_back({base + q[0], base + q[2], base + q[3]});
+  }
+}
+
+}  // namespace
+
+void write_wireframe(const std::string& path, const std::vector<Vec3>& points,
+                     const std::vector<std::array<int, 2>>& edges, double tube_radius) {
+  const std::string ext = file_extension(path);
+  for (const auto& e : edges)
+    for (int v : e)
+      if (v < 0 || static_cast<std::size_t>(v) >= points.size())
+        throw kernel::InvalidArgument("write_wireframe: edge index out of range");
+  if (ext == ".obj") {
+    write_file_atomically(path, [&](std::ostream& out) {
+      std::string buf = "# ffd lattice control net: " + std::to_string(points.size()) + " points, " +
+                        std::to_string(edges.size()) + " edges\n";
+      for (const Vec3& p : points) {
+        buf += "v ";
+        append_round_trip(buf, p.x());
+        buf += ' ';
+        append_round_trip(buf, p.y());
+        buf += ' ';
+        append_round_trip(buf, p.z());
+        buf += '\n';
+      }
+      for (const auto& e : edges) buf += "l " + std::to_string(e[0] + 1) + " " + std::to_string(e[1] + 1) + "\n";
+      out << buf;
+    });
+    return;
+  }
+  if (!is_mesh_output_extension(ext))
+    throw ParseError(path, "cannot write a wireframe here: .obj (lines) or " + extension_list(mesh_output_extensions()) +
+                               " (tubes)");
+  if (!(tube_radius > 0.0) || !std::isfinite(tube_radius))
+    throw kernel::InvalidArgument("write_wireframe: the tube radius must be positive");
+  // Tubes: a square prism along each edge, a cube at each point; separate closed shells.
+  solids::TriangleMesh m;
+  for (const auto& e : edges) {
+    const Vec3 p = points[e[0]], q = points[e[1]];
+    const Vec3 d = q - p;
+    if (d.norm() <= 0.0) continue;
+    const Vec3 n = d.normalized();
+    const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 a = tube_radius * n.cross(helper).normalized();
+    const Vec3 b = tube_radius * n.cross(a).normalized();
+    // Each tube starts and ends inside its points' cubes, so neighbouring tubes share no corner.
+    const double inset = std::min(1.5 * tube_radius, 0.25 * d.norm());
+    add_box(m, p + inset * n, q - inset * n, a, b);  // b = n × a, so a × b points along n
+  }
+  for (const Vec3& p : points) {
+    const Vec3 h = 2.0 * tube_radius * Vec3::UnitZ();
+    add_box(m, p - h, p + h, 2.0 * tube_radius * Vec3::UnitX(), 2.0 * tube_radius * Vec3::UnitY());
+  }
+  write_mesh(path, m);
 }
 
 }  // namespace ffd::io

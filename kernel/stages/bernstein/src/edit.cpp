@@ -101,6 +101,50 @@ FreePoints free_control_points(const BernsteinLattice& L, int rest_layers) {
   return fp;
 }
 
+std::vector<std::array<int, 2>> control_net_edges(const Degree& d) {
+  std::vector<std::array<int, 2>> edges;
+  auto index = [&](int i, int j, int k) { return (i * (d[1] + 1) + j) * (d[2] + 1) + k; };
+  for (int i = 0; i <= d[0]; ++i)
+    for (int j = 0; j <= d[1]; ++j)
+      for (int k = 0; k <= d[2]; ++k) {
+        if (i < d[0]) edges.push_back({index(i, j, k), index(i + 1, j, k)});
+        if (j < d[1]) edges.push_back({index(i, j, k), index(i, j + 1, k)});
+        if (k < d[2]) edges.push_back({index(i, j, k), index(i, j, k + 1)});
+      }
+  return edges;
+}
+
+EditResult move_points(const DeformationStack& stack, std::size_t stage, const std::vector<int>& indices, const Vec3& by,
+                       const EditOptions& options) {
+  const BernsteinLattice& L = lattice_stage(stack, stage, "move").lattice();
+  if (!by.allFinite()) throw InvalidArgument("move: the displacement is not finite");
+  EditResult res;
+  res.stage = stage;
+  res.free = free_control_points(L, options.rest_layers);
+  std::vector<char> is_free(static_cast<std::size_t>(L.num_control_points()), 0);
+  for (int i : res.free.indices) is_free[static_cast<std::size_t>(i)] = 1;
+  res.delta.assign(static_cast<std::size_t>(L.num_control_points()), Vec3::Zero());
+  for (int i : indices) {
+    if (i < 0 || i >= L.num_control_points())
+      throw InvalidArgument("move: control point " + std::to_string(i) + " does not exist (stage " + std::to_string(stage) +
+                            " has " + std::to_string(L.num_control_points()) + ")");
+    if (!is_free[static_cast<std::size_t>(i)]) {
+      ++res.skipped;
+      continue;
+    }
+    if (res.delta[static_cast<std::size_t>(i)] != Vec3::Zero()) continue;  // listed twice
+    res.delta[static_cast<std::size_t>(i)] = by;
+    res.moved.push_back(i);
+  }
+  if (res.moved.empty())
+    throw InvalidArgument("move: none of the " + std::to_string(indices.size()) + " control points chosen is free (stage " +
+                          std::to_string(stage) + " keeps its rest layers; --rest-layers frees them)");
+  res.change_norm = norm_of(res.delta);
+  res.stack = apply_move(stack, stage, res.delta, 1.0);
+  res.path = certify_path(L, dynamic_cast<const BernsteinStage&>(res.stack.stage(stage)).lattice(), options.path);
+  return res;
+}
+
 DeformationStack apply_move(const DeformationStack& stack, std::size_t stage, const std::vector<Vec3>& delta, double t) {
   const BernsteinLattice& L = lattice_stage(stack, stage, "apply_move").lattice();
   if (delta.size() != static_cast<std::size_t>(L.num_control_points()))

@@ -10,6 +10,7 @@
 #include "ffd/solids/mesh/repair.hpp"
 #include "ffd/solids/core/triangle_mesh.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -76,5 +77,13 @@ void write_mesh(const std::string& path, const solids::TriangleMesh& mesh, const
 
 /// The mesh file, repaired, as a Solid (for load_solid, io/solid): throws as read_mesh.
 std::unique_ptr<solids::Solid> load_mesh_solid(const std::string& path, const SolidLoadOptions& options);
+
+/// A lattice's control net, to look at beside the part (`ffd lattice export`): .obj gets the points as vertices and
+/// the edges as `l` lines; a mesh extension (.stl .off .ply) gets closed tubes instead, a square prism of half-width
+/// `tube_radius` along each edge and a cube of half-width 2·tube_radius at each point (separate shells, outward).
+/// Atomic. Throws ParseError for another extension, InvalidArgument for an edge index out of range or a radius that
+/// is not positive.
+void write_wireframe(const std::string& path, const std::vector<kernel::Vec3>& points,
+                     const std::vector<std::array<int, 2>>& edges, double tube_radius);
 
 }  // namespace ffd::io

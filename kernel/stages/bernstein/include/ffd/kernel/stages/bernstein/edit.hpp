@@ -69,6 +69,10 @@ struct FreePoints {
 /// >= 2 and none on a face of degree 1. Throws InvalidArgument when no point is left free.
 FreePoints free_control_points(const BernsteinLattice& lattice, int rest_layers = -1);
 
+/// The edges of a lattice's control net: pairs of control point indices (k fastest) that are neighbours along s, t
+/// or u, each once, the lower index first.
+std::vector<std::array<int, 2>> control_net_edges(const Degree& degree);
+
 // ---------------------------------------------------------------------------------------------------------
 // Edits
 
@@ -129,6 +133,9 @@ struct EditResult {
   int volume_steps = 0;
   /// The path certificate of P + tΔP.
   PathCertificate path;
+  /// move_points: the control points moved, and how many of those asked for were kept at rest instead.
+  std::vector<int> moved;
+  int skipped = 0;
 };
 
 /// The least-norm change ΔP = Bᵀ(BBᵀ)⁻¹ΔQ of stage `stage`'s free control points that takes each pair's `from`
@@ -145,6 +152,12 @@ EditResult drag(const DeformationStack& stack, std::size_t stage, const std::vec
 /// x-, y- or z-array (the volume is trilinear in them), on the axis with the largest gradient. Certified as a path.
 EditResult preserve_volume(const DeformationStack& stack, std::size_t stage, const VolumeFunctional& volume,
                            std::optional<double> target = std::nullopt, const EditOptions& options = {});
+
+/// Moves the control points `indices` of stage `stage` by `by` (`ffd lattice move`): those kept at rest
+/// (free_control_points) stay and are counted in `skipped`. Certified as a path. Throws InvalidArgument naming the
+/// stage when an index is out of range or none of the points is free.
+EditResult move_points(const DeformationStack& stack, std::size_t stage, const std::vector<int>& indices, const Vec3& by,
+                       const EditOptions& options = {});
 
 /// `stack` with stage `stage`'s control points moved by t·delta (delta: one entry per control point).
 DeformationStack apply_move(const DeformationStack& stack, std::size_t stage, const std::vector<Vec3>& delta, double t);
