@@ -1,6 +1,7 @@
 // `ffd`: the command-line program (docs/cli.md). Parses, dispatches to the registered commands and maps
 // errors to exit codes: 1 invalid input, 2 usage, 3 the result would be invalid.
 #include "common.hpp"
+#include "report/json.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/kernel/bernstein/simd.hpp"
@@ -49,6 +50,15 @@ int main(int argc, char** argv) {
   std::stable_sort(regs.begin(), regs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& r : regs) r.second(app);
 
+  // With --json anywhere on the command line a failure is also reported on stdout as one error object, unless the
+  // command printed its report already (docs/cli.md "Reports").
+  const bool json = std::any_of(argv + 1, argv + argc, [](const char* a) { return std::string(a) == "--json"; });
+  auto fail = [&](int code, const std::string& line, const std::string& message, const std::string& file, long at) {
+    std::cerr << line << "\n";
+    if (json && !json_report_printed()) std::cout << error_json(code, message, file, at).dump(2) << "\n";
+    std::cout.flush();
+    return code;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -60,22 +70,20 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // Usage errors: CLI11 prints the message; our contract says exit 2.
     app.exit(e);
+    if (json) std::cout << error_json(kExitUsage, e.what(), "", 0).dump(2) << "\n";
     return kExitUsage;
   } catch (const Failure& e) {
-    std::cerr << "ffd: " << e.what() << "\n";
-    return e.code();
+    return fail(e.code(), std::string("ffd: ") + e.what(), e.what(), "", 0);
+  } catch (const ffd::io::ParseError& e) {
+    return fail(kExitInvalidInput, std::string("ffd: ") + e.what(), e.message(), e.path(), e.line());
   } catch (const ffd::io::IoError& e) {
-    std::cerr << "ffd: " << e.what() << "\n";
-    return kExitInvalidInput;
+    return fail(kExitInvalidInput, std::string("ffd: ") + e.what(), e.what(), e.path(), 0);
   } catch (const ffd::kernel::InvalidArgument& e) {
-    std::cerr << "ffd: invalid input: " << e.what() << "\n";
-    return kExitInvalidInput;
+    return fail(kExitInvalidInput, std::string("ffd: invalid input: ") + e.what(), e.what(), "", 0);
   } catch (const std::bad_alloc&) {
-    std::cerr << "ffd: out of memory\n";
-    return kExitInvalidInput;
+    return fail(kExitInvalidInput, "ffd: out of memory", "out of memory", "", 0);
   } catch (const std::exception& e) {
-    std::cerr << "ffd: error: " << e.what() << "\n";
-    return kExitInvalidInput;
+    return fail(kExitInvalidInput, std::string("ffd: error: ") + e.what(), e.what(), "", 0);
   }
   return kExitOk;
 }

@@ -108,6 +108,7 @@ struct ConvertArgs {
   double adaptivity = 0.0;
   double half_width = 3.0;
   std::size_t max_voxels = solids::LevelSetOptions().max_voxels;
+  bool json = false;
 };
 
 void run_convert(const ConvertArgs& a) {
@@ -137,6 +138,19 @@ void run_convert(const ConvertArgs& a) {
   if (oe == ".vdb") {
     io::write_vdb(a.out, *ls);
     const solids::MassProperties mp = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions());
+    if (a.json) {
+      Json j = report_head("convert", a.in, "", "mm");
+      j["output"] = a.out;
+      j["kind"] = "level_set";
+      j["volume"] = number_json(mp.volume);
+      j["error_estimate"] = number_json(mp.error_estimate);
+      j["voxel_size"] = ls->voxel_size();
+      j["half_width_voxels"] = ls->half_width_voxels();
+      j["active_voxels"] = ls->active_voxels();
+      j["seconds"] = secs;
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
     // The half width is a float ratio (background / voxel size): 6 digits, not 3.0000001192092896.
     std::ostringstream line;
     line << a.out << ": level set, voxel " << format_double(ls->voxel_size()) << ", half width "
@@ -151,7 +165,24 @@ void run_convert(const ConvertArgs& a) {
   // The volume change against the level set's own volume (its voxel quadrature): what the extraction (and the
   // adaptivity's coarser polygons) cost.
   const double v_mesh = solids::signed_volume(mesh);
-  const double v_ls = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions()).volume;
+  const solids::MassProperties ls_mass = ls->mass_properties(kernel::DeformationStack(), solids::MassOptions());
+  const double v_ls = ls_mass.volume;
+  if (a.json) {
+    Json j = report_head("convert", a.in, "", "mm");
+    j["output"] = a.out;
+    j["kind"] = "mesh";
+    // The mesh's own volume is exact for its triangles; the level set's is a voxel quadrature with its estimate.
+    j["volume"] = number_json(v_mesh);
+    j["error_estimate"] = 0.0;
+    j["volume_level_set"] = number_json(v_ls);
+    j["volume_level_set_error_estimate"] = number_json(ls_mass.error_estimate);
+    j["triangles"] = mesh.triangles.size();
+    j["adaptivity"] = a.adaptivity;
+    j["voxel_size"] = ls->voxel_size();
+    j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
   std::ostringstream line;
   line << a.out << ": " << mesh.triangles.size() << " triangles (adaptivity " << a.adaptivity
        << "), closed, manifold, outward; volume " << format_double(v_mesh) << " (level set " << format_double(v_ls)
@@ -175,6 +206,7 @@ const Registrar kRegistrar(60, [](CLI::App& app) {
     cmd->add_option("--max-voxels", args->max_voxels,
                     "Refuse a level set of more narrow-band voxels than this (default " +
                         std::to_string(solids::LevelSetOptions().max_voxels) + ")");
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary line");
     cmd->callback([args] { run_convert(*args); });
   }
 });

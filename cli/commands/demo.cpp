@@ -50,6 +50,7 @@ struct DemoArgs {
   double voxel = 0.5;
   int width = 1280;
   int height = 720;
+  bool json = false;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -121,8 +122,8 @@ void run_demo(const DemoArgs& a) {
   const solids::MassProperties mi = bar.mass_properties(stack, mo);
   const solids::MassProperties mv = bar_ls->mass_properties(stack, solids::MassOptions());
   const solids::MassProperties mg = warped.solid->mass_properties(kernel::DeformationStack(), solids::MassOptions());
-  Json mass = mass_json(mi);
-  mass["units"] = "mm";
+  Json mass = report_head("demo", file("bar.json"), file("handset.json"), "mm");
+  mass.update(mass_json(mi));
   mass["cross_checks"] = {
       {"level_set_through_map", {{"volume", mv.volume}, {"error_estimate", mv.error_estimate}, {"method", mv.method}}},
       {"warped_level_set", {{"volume", mg.volume}, {"error_estimate", mg.error_estimate}, {"method", mg.method}}},
@@ -157,6 +158,18 @@ void run_demo(const DemoArgs& a) {
     o << std::setprecision(digits) << v;
     return o.str();
   };
+  if (a.json) {
+    Json j = report_head("demo", "", "", "mm");
+    j["output"] = a.out;
+    j["verdict"] = "valid";
+    j["volume"] = mi.volume;
+    j["error_estimate"] = mi.error_estimate;
+    j["files"] = {"bar.json", "handset.json", "certificate.json", "handset.vdb", "handset.stl", "mass.json",
+                  "1_bar_with_lattices.png", "2_local_ffds.png", "3_handset.png"};
+    j["seconds"] = seconds_since(t0);
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
   std::cout << "handset: volume " << sig(mi.volume) << " mm^3 (+-" << sig(mi.error_estimate * 100, 2)
             << "%; level set " << sig(mg.volume) << ", mesh " << sig(mw.report.volume_mesh) << ")\n"
             << "  centroid " << sig(mi.centroid.x()) << " " << sig(mi.centroid.y()) << " "
@@ -186,6 +199,7 @@ const Registrar kRegistrar(70, [](CLI::App& app) {
     cmd->add_option("--voxel", args->voxel, "Level-set voxel size, mm (default 0.5)")->check(CLI::PositiveNumber);
     cmd->add_option("--width", args->width, "Picture width, pixels (default 1280)")->check(CLI::Range(64, 8192));
     cmd->add_option("--height", args->height, "Picture height, pixels (default 720)")->check(CLI::Range(64, 8192));
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary");
     cmd->callback([args] { run_demo(*args); });
   }
 });

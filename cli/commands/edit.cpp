@@ -114,6 +114,7 @@ void finish(const kernel::DeformationStack& original, const kernel::EditResult& 
   if (a.json) {
     std::cout << edit_json(r, out, shown).dump(2) << "\n";
     std::cout.flush();
+    mark_json_report_printed();
   } else {
     // With the stack on stdout the report goes to stderr.
     (to_stdout && out.t_written ? std::cerr : std::cout) << edit_text(r, out);
@@ -259,8 +260,7 @@ void run_points(const PointsListArgs& a) {
   for (int i : fp.indices) is_free[static_cast<std::size_t>(i)] = 1;
   const kernel::Degree& d = L.degree();
   if (a.json) {
-    Json j;
-    j["input"] = a.stack;
+    Json j = report_head("lattice points", a.stack, a.stack, stack.units());
     j["stage"] = stage;
     j["name"] = stack.stage(stage).name();
     j["degree"] = d;
@@ -372,6 +372,7 @@ struct ExportArgs {
   int stage = -1;
   bool rest = false;
   double radius = 0.0;
+  bool json = false;
 };
 
 void run_export(const ExportArgs& a) {
@@ -405,6 +406,18 @@ void run_export(const ExportArgs& a) {
   }
   const double radius = a.radius > 0.0 ? a.radius : diameter / 400.0;
   io::write_wireframe(a.out, points, edges, radius);
+  if (a.json) {
+    Json j = report_head("lattice export", a.stack, a.stack, stack.units());
+    j["output"] = a.out;
+    j["nets"] = stages.size();
+    j["points"] = points.size();
+    j["edges"] = edges.size();
+    j["tubes"] = io::file_extension(a.out) != ".obj";
+    j["tube_radius"] = radius;
+    j["rest"] = a.rest;
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
   std::cout << a.out << ": " << stages.size() << (stages.size() == 1 ? " control net" : " control nets") << ", "
             << points.size() << " points, " << edges.size() << " edges"
             << (io::file_extension(a.out) != ".obj" ? ", tubes of half-width " + format_double(radius) : std::string(", as lines"))
@@ -451,6 +464,7 @@ void add_commands(CLI::App& app) {
     cmd->add_flag("--rest", args->rest, "The undeformed nets (default: the current nets, where the later stages take them)");
     cmd->add_option("--radius", args->radius, "Tube half-width, model units (default: 1/400 of the largest lattice diameter)")
         ->check(CLI::PositiveNumber);
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary line");
     cmd->callback([args] { run_export(*args); });
   }
   {

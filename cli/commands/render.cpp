@@ -4,6 +4,7 @@
 // written), the level set is warped through it and ray cast with the demo's renderer (demo/render.hpp), the
 // lattice stages' control nets drawn over it with --lattices (each where the stages after it take it).
 #include "common.hpp"
+#include "report/json.hpp"
 
 #include "ffd/demo/png.hpp"
 #include "ffd/demo/render.hpp"
@@ -31,6 +32,7 @@ struct RenderArgs {
   std::vector<int> size{1280, 720};
   double voxel = 0.0;
   std::size_t max_voxels = solids::LevelSetOptions().max_voxels;
+  bool json = false;
 };
 
 void run_render(const RenderArgs& a) {
@@ -90,6 +92,17 @@ void run_render(const RenderArgs& a) {
   ro.camera = demo::frame_camera(frame, Vec3(0.35, -1.0, 0.3), Vec3(0, 0, 1), 28.0, double(ro.width) / ro.height, 1.05);
   ro.ground_z = frame.lo.z();
   demo::write_png(a.out, demo::render_level_set(shown, ro, overlays));
+  if (a.json) {
+    Json j = report_head("render", a.in, a.stack, stack.units());
+    j["output"] = a.out;
+    j["width"] = ro.width;
+    j["height"] = ro.height;
+    j["voxel_size"] = shown.voxel_size();
+    j["active_voxels"] = shown.active_voxels();
+    j["lattices_drawn"] = overlays.size();
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
   std::cout << a.out << ": " << ro.width << " x " << ro.height << ", " << a.in;
   if (!stack.empty()) std::cout << " deformed by " << a.stack;
   std::cout << " (level set, voxel " << format_double(shown.voxel_size()) << ", " << shown.active_voxels()
@@ -109,6 +122,7 @@ const Registrar kRegistrar(65, [](CLI::App& app) {
   cmd->add_option("--size", args->size, "Width and height in pixels (default 1280 720)")->expected(2);
   cmd->add_option("--voxel", args->voxel, "Voxel size of the level set a mesh or implicit solid becomes (default 1/200 of its longest side)");
   cmd->add_option("--max-voxels", args->max_voxels, "Voxel budget of the level set and of the warp");
+  cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary line");
   add_grid_option(cmd, args->grid);
   cmd->callback([args] { run_render(*args); });
 });

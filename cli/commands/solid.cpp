@@ -3,6 +3,7 @@
 // Exit codes: 0 success, 1 invalid input, 2 usage, 3 the stack is not certified valid for the solid.
 #include "common.hpp"
 #include "report/json.hpp"
+#include "report/edit.hpp"
 #include "report/mass.hpp"
 
 #include "ffd/io/core/errors.hpp"
@@ -46,6 +47,7 @@ struct FitArgs {
   std::string output;
   std::string grid;
   bool allow_self_intersections = false;
+  bool json = false;
 };
 
 void run_lattice_fit(const FitArgs& a) {
@@ -59,11 +61,14 @@ void run_lattice_fit(const FitArgs& a) {
   kernel::DeformationStack stack;
   stack.push_back(std::make_unique<kernel::BernsteinStage>(kernel::BernsteinLattice(
       kernel::Frame::axis_aligned(b.lo - Vec3::Constant(pad), b.hi + Vec3::Constant(pad)), {a.degree[0], a.degree[1], a.degree[2]})));
+  if (a.json && (a.output.empty() || a.output == "-"))
+    throw Failure(kExitUsage, "--json prints the report on stdout: give the stack file with -o");
   if (a.output.empty() || a.output == "-") {
     write_text_output("", io::stack_to_json(stack));
   } else {
     io::write_stack(stack, a.output);
   }
+  if (a.json) std::cout << lattice_report_json("lattice fit", a.solid, a.output, stack).dump(2) << "\n";
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -94,11 +99,10 @@ void run_mass(const MassArgs& a) {
   // A mesh with several closed components is one solid with several shells (cavities included): say how many.
   const auto* mesh = dynamic_cast<const solids::MeshSolid*>(solid.get());
   if (a.json) {
-    Json out = mass_json(p);
-    out["solid"] = a.solid;
+    Json out = report_head("mass", a.solid, a.stack, stack.units());
+    out.update(mass_json(p));
     out["kind"] = std::string(solid->kind());
     if (mesh) out["shells"] = mesh->shells();
-    out["stack"] = a.stack.empty() ? Json(nullptr) : Json(a.stack);
     std::cout << out.dump(2) << "\n";
   } else {
     std::ostringstream o;
@@ -122,6 +126,8 @@ struct ClassifyArgs {
   bool tolerance_given = false;
   std::string grid;
   bool allow_self_intersections = false;
+  bool echo = false;
+  bool json = false;
 };
 
 /// Default band half-width relative to the solid's bounding-box diagonal.
@@ -145,10 +151,37 @@ void run_classify(const ClassifyArgs& a) {
     solid->classify(pts.data(), n, tol, out.data());
   else
     solid->classify_deformed(stack, pts.data(), n, tol, out.data());
+  std::size_t counts[3] = {0, 0, 0};
+  for (solids::PointClass c : out) ++counts[static_cast<int>(c)];
+  if (a.json) {
+    Json j = report_head("classify", a.solid, a.stack, stack.units());
+    j["points_file"] = path_json(a.points);
+    j["tolerance"] = tol;
+    Json labels = Json::array(), points = Json::array();
+    for (std::size_t i = 0; i < n; ++i) {
+      labels.push_back(std::string(solids::to_string(out[i])));
+      points.push_back(vec_json(Vec3(pts(i, 0), pts(i, 1), pts(i, 2))));
+    }
+    j["points"] = std::move(points);
+    j["labels"] = std::move(labels);
+    for (solids::PointClass c : {solids::PointClass::Inside, solids::PointClass::Outside, solids::PointClass::Boundary})
+      j[std::string(solids::to_string(c))] = counts[static_cast<int>(c)];
+    std::cout << j.dump(2) << "\n";
+    std::cout.flush();
+    if (!std::cout) throw Failure(kExitInvalidInput, "cannot write to stdout");
+    return;
+  }
   std::string buf;
-  buf.reserve(9 * n);
-  for (solids::PointClass c : out) {
-    buf += solids::to_string(c);
+  buf.reserve((a.echo ? 60 : 9) * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a.echo) {
+      // The point as read, then its label: "x y z label".
+      for (int c = 0; c < 3; ++c) {
+        io::append_round_trip(buf, pts(static_cast<Eigen::Index>(i), c));
+        buf += ' ';
+      }
+    }
+    buf += solids::to_string(out[i]);
     buf += '\n';
   }
   std::cout << buf;
@@ -172,6 +205,7 @@ void add_commands(CLI::App& app) {
                     "largest extent (default 0.1)");
     cmd->add_option("-o,--output", args->output, "Stack file to write (stdout when absent)");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    cmd->add_flag("--json", args->json, "Print a JSON report of the stack written (needs -o)");
     add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_lattice_fit(*args); });
   }
@@ -196,6 +230,8 @@ void add_commands(CLI::App& app) {
                                        "Half-width of the boundary band in the deformed space, model units (default "
                                        "1e-6 of the solid's bounding-box diagonal)");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    cmd->add_flag("--echo", args->echo, "Print each point before its label: \"x y z label\"");
+    cmd->add_flag("--json", args->json, "Print one JSON object: the points, their labels and the counts");
     add_grid_option(cmd, args->grid);
     cmd->callback([args, tol] {
       args->tolerance_given = tol->count() > 0;

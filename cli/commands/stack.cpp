@@ -6,6 +6,7 @@
 // could not be certified, and a script that gates on the exit code must not treat it as safe.
 #include "common.hpp"
 #include "report/certificate.hpp"
+#include "report/edit.hpp"
 #include "report/json.hpp"
 
 #include "ffd/io/text/points.hpp"
@@ -70,6 +71,7 @@ struct LatticeInitArgs {
   std::vector<double> box;
   std::vector<int> degree;
   std::string output;
+  bool json = false;
 };
 
 void run_lattice_init(const LatticeInitArgs& a) {
@@ -86,11 +88,14 @@ void run_lattice_init(const LatticeInitArgs& a) {
   kernel::DeformationStack stack;
   stack.push_back(std::make_unique<kernel::BernsteinStage>(
       kernel::BernsteinLattice(kernel::Frame::axis_aligned(lo, hi), {a.degree[0], a.degree[1], a.degree[2]})));
+  if (a.json && (a.output.empty() || a.output == "-"))
+    throw Failure(kExitUsage, "--json prints the report on stdout: give the stack file with -o");
   if (a.output.empty() || a.output == "-") {
     write_text_output("", io::stack_to_json(stack));
   } else {
     io::write_stack(stack, a.output);
   }
+  if (a.json) std::cout << lattice_report_json("lattice init", "", a.output, stack).dump(2) << "\n";
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -119,7 +124,10 @@ void run_check(const CheckArgs& a) {
   co.progress = terminal_progress("ffd check");
   const solids::SolidValidity validity = solids::certify_for(stack, solid.get(), co);
   if (a.json) {
-    std::cout << certificate_json(stack, validity, a.stack, a.solid).dump(2) << "\n";
+    Json out = report_head("check", a.stack, a.stack, stack.units());
+    out.update(certificate_json(stack, validity, a.stack, a.solid));
+    std::cout << out.dump(2) << "\n";
+    mark_json_report_printed();
   } else {
     std::cout << certificate_text(stack, validity, a.stack, a.solid);
   }
@@ -135,13 +143,39 @@ void run_check(const CheckArgs& a) {
 struct PointsArgs {
   std::string stack;
   std::string points;
+  bool json = false;
 };
+
+/// `map --json`, `inverse --json`: the common head and the points (null for a point without preimage).
+void print_points_json(const char* command, const PointsArgs& a, const std::string& units, const double* xyz,
+                       std::size_t n, const std::vector<kernel::InverseStatus>* status) {
+  Json j = report_head(command, a.points.empty() ? "-" : a.points, a.stack, units);
+  j["count"] = n;
+  Json pts = Json::array();
+  for (std::size_t i = 0; i < n; ++i)
+    pts.push_back(status && !kernel::converged((*status)[i]) ? Json(nullptr)
+                                                            : vec_json(Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2])));
+  j["points"] = std::move(pts);
+  if (status) {
+    std::size_t no_preimage = 0, failed = 0;
+    for (kernel::InverseStatus s : *status) {
+      no_preimage += s == kernel::InverseStatus::NoPreimage;
+      failed += s == kernel::InverseStatus::Failed;
+    }
+    j["no_preimage"] = no_preimage;
+    j["failed"] = failed;
+  }
+  std::cout << j.dump(2) << "\n";
+  std::cout.flush();
+  if (!std::cout) throw Failure(kExitInvalidInput, "cannot write to stdout");
+}
 
 void run_map(const PointsArgs& a) {
   const kernel::DeformationStack stack = io::read_stack(a.stack);
   kernel::PointsN3<double> pts = read_input_points(a.points);
   const std::size_t n = static_cast<std::size_t>(pts.rows());
   stack.map(pts.data(), pts.data(), n);
+  if (a.json) return print_points_json("map", a, stack.units(), pts.data(), n, nullptr);
   print_points(pts.data(), n);
 }
 
@@ -154,6 +188,7 @@ void run_inverse(const PointsArgs& a) {
   kernel::InverseOptions options;
   options.progress = terminal_progress("ffd inverse");
   stack.inverse(pts.data(), out.data(), status.data(), n, options);
+  if (a.json) return print_points_json("inverse", a, stack.units(), out.data(), n, &status);
   std::vector<bool> ok(n);
   std::size_t no_preimage = 0, failed = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -180,6 +215,7 @@ void add_commands(CLI::App& app) {
         ->required()
         ->check(CLI::Range(1, kernel::kMaxDegree));
     cmd->add_option("-o,--output", args->output, "Stack file to write (stdout when absent)");
+    cmd->add_flag("--json", args->json, "Print a JSON report of the stack written (needs -o)");
     cmd->callback([args] { run_lattice_init(*args); });
   }
   {
@@ -196,6 +232,7 @@ void add_commands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("map", "Forward map: points (x y z per line) from POINTS or stdin to stdout");
     cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
     cmd->add_option("POINTS", args->points, "Points file (stdin when absent or -)");
+    cmd->add_flag("--json", args->json, "Print one JSON object with the mapped points");
     cmd->callback([args] { run_map(*args); });
   }
   {
@@ -203,6 +240,7 @@ void add_commands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("inverse", "Inverse map; a point without preimage prints nan nan nan");
     cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
     cmd->add_option("POINTS", args->points, "Points file (stdin when absent or -)");
+    cmd->add_flag("--json", args->json, "Print one JSON object: the preimages (null without one) and the counts");
     cmd->callback([args] { run_inverse(*args); });
   }
 }

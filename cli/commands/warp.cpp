@@ -106,7 +106,7 @@ void warp_level_set_file(const WarpArgs& a) {
   // The true deformed volume from the source (∫ det J over the source solid) and the written grid's own volume.
   const solids::MassProperties exact = source->mass_properties(stack, mo);
   const solids::MassProperties written = r.solid->mass_properties(kernel::DeformationStack{}, mo);
-  std::cout << level_set_warp_json({a.in, a.out, a.stack}, r, source->voxel_size(), exact, written).dump(2) << "\n";
+  std::cout << level_set_warp_json({a.in, a.out, a.stack, stack.units()}, r, source->voxel_size(), exact, written).dump(2) << "\n";
 }
 
 // Meshes (and level sets to meshes): adaptive refinement to the chordal tolerance, checked by CGAL (docs/warp-refinement.md).
@@ -154,7 +154,7 @@ void warp_to_mesh(const WarpArgs& a, const std::string& in_ext, const std::strin
   wo.ascii = a.ascii;
   io::write_mesh(a.out, r.mesh, wo);
   if (a.json) {
-    std::cout << mesh_warp_json({a.in, a.out, a.stack}, rep).dump(2) << "\n";
+    std::cout << mesh_warp_json({a.in, a.out, a.stack, stack.units()}, rep).dump(2) << "\n";
   } else {
     std::ostringstream s;
     s << a.out << ": " << rep.triangles_out << " triangles (from " << rep.triangles_in << "), closed, 2-manifold, outward, "

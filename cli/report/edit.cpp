@@ -14,10 +14,8 @@ Json optional_number(const std::optional<double>& v) { return v ? number_json(*v
 }  // namespace
 
 Json edit_json(const kernel::EditResult& r, const EditOutcome& o, const kernel::DeformationStack& written) {
-  Json j;
-  j["command"] = o.command;
-  j["input"] = o.stack_path;
-  j["solid"] = o.solid_path.empty() ? Json(nullptr) : Json(o.solid_path);
+  Json j = report_head("lattice " + o.command, o.stack_path, o.stack_path, written.units());
+  j["solid"] = path_json(o.solid_path);
   j["output"] = o.t_written && !o.output_path.empty() ? Json(o.output_path) : Json(nullptr);
   j["stage"] = r.stage;
   j["verdict"] = std::string(kernel::to_string(o.verdict));
@@ -52,6 +50,29 @@ Json edit_json(const kernel::EditResult& r, const EditOutcome& o, const kernel::
   path["detail"] = r.path.detail;
   j["path"] = std::move(path);
   j["certificate"] = o.validity ? certificate_json(written, *o.validity, "", o.solid_path) : Json(nullptr);
+  return j;
+}
+
+Json lattice_report_json(const std::string& command, const std::string& input, const std::string& output,
+                         const kernel::DeformationStack& stack) {
+  Json j = report_head(command, input, "", stack.units());
+  j["output"] = path_json(output);
+  Json stages = Json::array();
+  for (std::size_t i = 0; i < stack.size(); ++i) {
+    const auto* bs = dynamic_cast<const kernel::BernsteinStage*>(&stack.stage(i));
+    Json s;
+    s["index"] = i;
+    s["type"] = std::string(stack.stage(i).type());
+    if (bs) {
+      const kernel::Frame& f = bs->lattice().frame();
+      s["origin"] = vec_json(f.origin());
+      s["axes"] = Json::array({vec_json(f.axes().col(0)), vec_json(f.axes().col(1)), vec_json(f.axes().col(2))});
+      s["degree"] = bs->lattice().degree();
+      s["control_points"] = bs->lattice().num_control_points();
+    }
+    stages.push_back(std::move(s));
+  }
+  j["stages"] = std::move(stages);
   return j;
 }
 

@@ -30,6 +30,11 @@ struct EditOutcome {
 /// {"stage", "residual_max", "change_norm", "volume_before", "volume_after", "t_star", "verdict", ...}.
 Json edit_json(const kernel::EditResult& result, const EditOutcome& outcome, const kernel::DeformationStack& written);
 
+/// The report of `lattice init` and `lattice fit --json`: the common head, `output`, and per stage its type, origin,
+/// axes and degree.
+Json lattice_report_json(const std::string& command, const std::string& input, const std::string& output,
+                         const kernel::DeformationStack& stack);
+
 /// The same for people.
 std::string edit_text(const kernel::EditResult& result, const EditOutcome& outcome);
 

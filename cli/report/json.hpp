@@ -22,4 +22,21 @@ inline Json vec_json(const kernel::Vec3& v) { return Json::array({number_json(v.
 /// "(x, y, z)" with full round-trip precision, for text reports.
 std::string point_text(const kernel::Vec3& p);
 
+/// The fields every --json report starts with, the same everywhere (docs/cli.md "Reports"): `command` (as typed,
+/// e.g. "lattice drag"), `input` (the first file the command reads: SOLID, IN, STACK or POINTS; null for stdin),
+/// `stack` (STACK, null without one) and `units` (the stack's, else the implicit file's, else "mm").
+Json report_head(const std::string& command, const std::string& input, const std::string& stack, const std::string& units);
+
+/// A string, or null when empty.
+inline Json path_json(const std::string& path) { return path.empty() || path == "-" ? Json(nullptr) : Json(path); }
+
+/// The error object printed on stdout when a command run with --json fails (docs/cli.md "Reports"):
+/// {"error": {"code", "kind", "file", "line", "message"}}, `file` and `line` null when unknown.
+Json error_json(int code, const std::string& message, const std::string& file, long line);
+
+/// Set by a command once its --json report is on stdout: a failure after that (check's exit 3) prints no second
+/// object.
+void mark_json_report_printed();
+bool json_report_printed();
+
 }  // namespace ffd::cli

@@ -4,11 +4,13 @@ namespace ffd::cli {
 namespace {
 
 Json head(const WarpFiles& f, const char* kind, double volume_exact, double volume_exact_error, double seconds) {
-  Json j;
-  j["input"] = f.input;
+  Json j = report_head("warp", f.input, f.stack, f.units);
   j["output"] = f.output;
-  j["stack"] = f.stack;
   j["kind"] = kind;
+  // `volume` and `error_estimate` are the names every report uses; `volume_exact` and its estimate those of the
+  // warp contract, the same numbers.
+  j["volume"] = number_json(volume_exact);
+  j["error_estimate"] = number_json(volume_exact_error);
   j["volume_exact"] = number_json(volume_exact);
   j["volume_exact_error_estimate"] = number_json(volume_exact_error);
   j["seconds"] = number_json(seconds);

@@ -13,7 +13,7 @@
 namespace ffd::cli {
 
 struct WarpFiles {
-  std::string input, output, stack;
+  std::string input, output, stack, units;
 };
 
 Json mesh_warp_json(const WarpFiles& files, const solids::WarpReport& report);
