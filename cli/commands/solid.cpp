@@ -81,6 +81,7 @@ struct MassArgs {
   bool json = false;
   std::string grid;
   bool allow_self_intersections = false;
+  std::string units;
 };
 
 void run_mass(const MassArgs& a) {
@@ -91,6 +92,11 @@ void run_mass(const MassArgs& a) {
     stack = io::read_stack(a.stack);
     require_valid_for(*solid, stack, a.stack);
   }
+  // The solid's unit as the user states it; a stack made for another unit deforms the wrong part.
+  if (!a.units.empty() && !a.stack.empty() && a.units != stack.units())
+    std::cerr << "ffd: warning: " << a.stack << " is in " << stack.units() << " but --units says the solid is in " << a.units
+              << ": the lattice may not sit where it was made to\n";
+  const std::string units = !a.units.empty() ? a.units : stack.units();
   solids::MassOptions o;
   o.density = a.density;
   o.progress = terminal_progress("ffd mass");
@@ -99,7 +105,7 @@ void run_mass(const MassArgs& a) {
   // A mesh with several closed components is one solid with several shells (cavities included): say how many.
   const auto* mesh = dynamic_cast<const solids::MeshSolid*>(solid.get());
   if (a.json) {
-    Json out = report_head("mass", a.solid, a.stack, stack.units());
+    Json out = report_head("mass", a.solid, a.stack, units);
     out.update(mass_json(p));
     out["kind"] = std::string(solid->kind());
     if (mesh) out["shells"] = mesh->shells();
@@ -108,7 +114,7 @@ void run_mass(const MassArgs& a) {
     std::ostringstream o;
     o << a.solid << (a.stack.empty() ? "" : " deformed by " + a.stack) << " (" << solid->kind();
     if (mesh) o << ", " << mesh->shells() << (mesh->shells() == 1 ? " shell" : " shells");
-    o << ", density " << format_double(p.density) << ")\n" << mass_text(p);
+    o << ", density " << format_double(p.density) << ")\n" << mass_text(p, units);
     std::cout << o.str();
   }
   std::cout.flush();
@@ -217,6 +223,7 @@ void add_commands(CLI::App& app) {
     cmd->add_option("--density", args->density, "Density (mass per model unit^3, default 1)");
     cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
     cmd->add_flag("--allow-self-intersections", args->allow_self_intersections, "Accept a self-intersecting mesh");
+    cmd->add_option("--units", args->units, "The solid's model unit (default: the stack's, mm); warns when the stack's differs");
     add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_mass(*args); });
   }

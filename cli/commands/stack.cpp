@@ -106,6 +106,7 @@ struct CheckArgs {
   std::string solid;
   std::string grid;
   bool json = false;
+  int effort = 1;
 };
 
 void run_check(const CheckArgs& a) {
@@ -122,6 +123,10 @@ void run_check(const CheckArgs& a) {
 
   kernel::CertifyOptions co;
   co.progress = terminal_progress("ffd check");
+  // --effort K: K times the sub-box and patch-pair budgets, and two more halvings per doubling.
+  co.max_boxes *= a.effort;
+  co.max_patch_pairs *= a.effort;
+  co.max_depth += 2 * static_cast<int>(std::floor(std::log2(double(a.effort))));
   const solids::SolidValidity validity = solids::certify_for(stack, solid.get(), co);
   if (a.json) {
     Json out = report_head("check", a.stack, a.stack, stack.units());
@@ -170,8 +175,27 @@ void print_points_json(const char* command, const PointsArgs& a, const std::stri
   if (!std::cout) throw Failure(kExitInvalidInput, "cannot write to stdout");
 }
 
+/// `map` and `inverse` work through any stack, but a folded one maps no valid solid: say so on stderr (a quick
+/// certificate: det J only, a small budget; `check` gives the whole story).
+void warn_if_folded(const kernel::DeformationStack& stack, const std::string& path) {
+  kernel::CertifyOptions co;
+  co.boundary_embedding = false;
+  co.max_boxes = 2000;
+  co.max_folds = 1;
+  const kernel::StackReport rep = stack.certify(co);
+  for (std::size_t i = 0; i < rep.stages.size(); ++i) {
+    const kernel::ValidityReport& r = rep.stages[i];
+    if (r.verdict != kernel::Verdict::Fold && r.verdict != kernel::Verdict::NotInjective) continue;
+    std::cerr << "ffd: warning: " << path << ": stage " << i << " is not a valid deformation ("
+              << kernel::to_string(r.verdict);
+    if (!r.folds.empty()) std::cerr << ": det J = " << format_double(r.folds[0].det) << " at " << point_text(r.folds[0].point);
+    std::cerr << "); the points are mapped anyway (ffd check " << path << " says more)\n";
+  }
+}
+
 void run_map(const PointsArgs& a) {
   const kernel::DeformationStack stack = io::read_stack(a.stack);
+  warn_if_folded(stack, a.stack);
   kernel::PointsN3<double> pts = read_input_points(a.points);
   const std::size_t n = static_cast<std::size_t>(pts.rows());
   stack.map(pts.data(), pts.data(), n);
@@ -181,6 +205,7 @@ void run_map(const PointsArgs& a) {
 
 void run_inverse(const PointsArgs& a) {
   const kernel::DeformationStack stack = io::read_stack(a.stack);
+  warn_if_folded(stack, a.stack);
   const kernel::PointsN3<double> pts = read_input_points(a.points);
   const std::size_t n = static_cast<std::size_t>(pts.rows());
   kernel::PointsN3<double> out(pts.rows(), 3);
@@ -224,6 +249,9 @@ void add_commands(CLI::App& app) {
     cmd->add_option("STACK", args->stack, "Stack file (JSON)")->required();
     cmd->add_option("--solid", args->solid, "Also check that this solid lies strictly inside each global stage's box");
     cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
+    cmd->add_option("--effort", args->effort,
+                    "Multiply the certificate's budgets (sub-boxes, patch pairs) by K, for an undecided stage (default 1)")
+        ->check(CLI::Range(1, 1024));
     add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_check(*args); });
   }

@@ -14,7 +14,9 @@ namespace ffd::cli {
 /// "density"}: callers add what they know of the input (file, kind, stack, units).
 Json mass_json(const solids::MassProperties& p);
 
-/// The same for people, one quantity per line, indented under the caller's headline.
-std::string mass_text(const solids::MassProperties& p);
+/// The same for people, one quantity per line with its unit (`units`: the model unit, "mm" by default), indented under
+/// the caller's headline; the inertia convention stated, and for an exact method on a mesh that it is exact for the
+/// tessellation (the true deformed image of these triangles).
+std::string mass_text(const solids::MassProperties& p, const std::string& units = "mm");
 
 }  // namespace ffd::cli

@@ -8,6 +8,7 @@
 
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/errors.hpp"
+#include "ffd/io/core/text.hpp"
 #include "ffd/io/json/positioned.hpp"
 
 #include <nlohmann/json.hpp>
@@ -121,7 +122,8 @@ class Reader {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
         std::string known;
         for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
-        fail(it.value(), "unknown field " + child(where, it.key()) + " (allowed here: " + known + ")");
+        fail(it.value(), "unknown field " + child(where, it.key()) + " (allowed here: " + known + ")" +
+                             did_you_mean(it.key(), keys));
       }
     }
   }

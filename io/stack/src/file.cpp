@@ -15,6 +15,7 @@
 #include "codec.hpp"
 #include "ffd/io/core/atomic_file.hpp"
 #include "ffd/io/core/errors.hpp"
+#include "ffd/io/core/text.hpp"
 #include "ffd/io/json/positioned.hpp"
 
 #include <algorithm>
@@ -54,7 +55,8 @@ void StackFields::allow_only(const json& object, const std::string& path, std::i
     std::string known;
     for (const char* k : keys) known += (known.empty() ? "" : ", ") + std::string(k);
     const std::string field = child_path(path, unknown.key());
-    fail_key(unknown.value(), "unknown field " + field + " (allowed here: " + known + ")");
+    fail_key(unknown.value(), "unknown field " + field + " (allowed here: " + known + ")" +
+                                  did_you_mean(unknown.key(), std::vector<std::string>(keys.begin(), keys.end())));
   }
 }
 

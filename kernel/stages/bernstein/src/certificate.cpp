@@ -84,6 +84,13 @@ void certify_det(const BernsteinLattice& L, const CertifyOptions& opt, ValidityR
   const int maxdeg = std::max({d[0], d[1], d[2]});
   const double diam = L.diameter();
 
+  // The smallest det J seen includes an interior grid of 5^3 points: sub-box corners alone would, for a lattice decided
+  // at the root, be the box's corners, on rest layers of a local lattice where det J is often exactly 1.
+  constexpr int kGrid = 5;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j)
+      for (int k = 0; k < kGrid; ++k)
+        rep.min_det_found = std::min(rep.min_det_found, det.evaluate(Vec3(i + 0.5, j + 0.5, k + 0.5) / kGrid));
   std::vector<DetBox> stack;
   stack.push_back({std::move(det), std::move(abs), Vec3::Zero(), Vec3::Ones(), 0});
   double lower = std::numeric_limits<double>::infinity();

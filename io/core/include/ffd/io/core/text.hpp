@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace ffd::io {
 
@@ -14,5 +15,9 @@ void append_round_trip(std::string& out, double v);
 
 /// The same form as a string.
 std::string round_trip(double v);
+
+/// For a message about an unknown name: `; did you mean "X"?` for the candidate closest to `word` by edit distance
+/// (case-insensitive), when it is close (at most 2 edits, and fewer than half the word's letters); else empty.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace ffd::io
