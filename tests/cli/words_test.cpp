@@ -1,6 +1,7 @@
 // Honest words and small comforts of the reports (docs/cli.md): "smallest det J seen" from an interior grid, folds
 // located before and after their stage with the nearest free control points, containment said to be unchecked,
-// `undecided` with a next step, `map` warning about a folded stack, "did you mean" on an unknown field, units and the
+// `undecided` with a next step, `map` warning about a folded stack, "did you mean" on an unknown field and the column
+// of an error in a one-line JSON file, units and the
 // inertia convention in `mass`, `classify --echo`.
 #include "support/cli_run.hpp"
 
@@ -96,6 +97,12 @@ TEST_CASE("words: containment unchecked, undecided with a next step, did you mea
   const auto t = run("check " + quoted(path("typo.json")));
   CHECK(t.code == 1);
   CHECK(has(t.err, "did you mean \"angle_degrees\"?"));
+  // A stack on one line: the line number says nothing, so the column is given.
+  std::ofstream(path("one_line.json")) << R"({"format": "ffd-stack", "version": 1, "stages": [{"type": "bernstein", "origin": [0, 0, 0], "axes": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "degree": [1, 1, 1], "colour": 3}]})";
+  const auto o = run("check " + quoted(path("one_line.json")));
+  CHECK(o.code == 1);
+  CHECK(has(o.err, "one_line.json:1: unknown field stages[0].colour"));
+  CHECK(has(o.err, "(column 164)"));  // the key "colour", columns 157 to 164
 }
 
 TEST_CASE("words: mass states units and conventions; classify echoes points", "[cli][words]") {

@@ -98,7 +98,7 @@ class Reader {
 
  private:
   [[noreturn]] void fail(const json& at, const std::string& message) const {
-    throw ParseError(source_, message, doc_.line(at));
+    throw ParseError(source_, message + doc_.column_note(at), doc_.line(at));
   }
   /// "solid.children[3].children[0]"; very deep paths keep their two ends.
   std::string path(long id) const {

@@ -269,6 +269,15 @@ long PositionedJson::line(const Value& value) const {
   return it == positions_.end() ? 0 : line_and_column(*text_, it->second.value).first;
 }
 
+std::string PositionedJson::column_note(const Value& value, bool key) const {
+  const auto it = positions_.find(&value);
+  if (it == positions_.end()) return {};
+  const std::size_t end = text_->find_last_not_of(" \t\r\n");
+  if (text_->find('\n') < end) return {};  // several lines: the line number says where
+  const std::size_t at = key && it->second.has_key ? it->second.key : it->second.value;
+  return " (column " + std::to_string(line_and_column(*text_, at).second) + ")";
+}
+
 long PositionedJson::key_line(const Value& member_value) const {
   const auto it = positions_.find(&member_value);
   if (it == positions_.end()) return 0;

@@ -27,11 +27,11 @@ namespace ffd::io {
 namespace detail {
 
 void StackFields::fail(const json& at, const std::string& message) const {
-  throw ParseError(source_, message, doc_.line(at));
+  throw ParseError(source_, message + doc_.column_note(at), doc_.line(at));
 }
 
 void StackFields::fail_key(const json& member, const std::string& message) const {
-  throw ParseError(source_, message, doc_.key_line(member));
+  throw ParseError(source_, message + doc_.column_note(member, true), doc_.key_line(member));
 }
 
 const json& StackFields::require(const json& object, const std::string& path, const char* key,

@@ -46,6 +46,9 @@ class PositionedJson {
   /// 1-based line of the key of the object member whose value is `member_value`; the value's line when it is
   /// not an object member.
   long key_line(const Value& member_value) const;
+  /// For a document on one line (a line number says nothing there): " (column N)" of `value`, or of the key of the
+  /// member whose value it is when `key`; empty for a document of several lines or a value not of it.
+  std::string column_note(const Value& value, bool key = false) const;
 
  private:
   struct Position {
