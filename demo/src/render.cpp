@@ -7,6 +7,8 @@
 // primary hits, composited, and the frame is box-filtered down and gamma-encoded.
 #include "ffd/demo/render.hpp"
 
+#include "ffd/kernel/stages/bernstein/edit.hpp"
+
 #include "ffd/solids/levelset/grid.hpp"
 
 #include <openvdb/math/Ray.h>
@@ -103,16 +105,9 @@ Camera frame_camera(const Box3& box, const Vec3& direction, const Vec3& up, doub
 LineOverlay lattice_overlay(const kernel::BernsteinLattice& lattice, const Vec3& colour) {
   LineOverlay o;
   o.colour = colour;
-  const auto& d = lattice.degree();
-  for (int i = 0; i <= d[0]; ++i)
-    for (int j = 0; j <= d[1]; ++j)
-      for (int k = 0; k <= d[2]; ++k) {
-        const Vec3& p = lattice.control_point(i, j, k);
-        o.points.push_back(p);
-        if (i < d[0]) o.segments.push_back({p, lattice.control_point(i + 1, j, k)});
-        if (j < d[1]) o.segments.push_back({p, lattice.control_point(i, j + 1, k)});
-        if (k < d[2]) o.segments.push_back({p, lattice.control_point(i, j, k + 1)});
-      }
+  const std::vector<Vec3>& p = lattice.control_points();
+  o.points = p;
+  for (const auto& e : kernel::control_net_edges(lattice.degree())) o.segments.push_back({p[e[0]], p[e[1]]});
   return o;
 }
 
