@@ -43,7 +43,7 @@ ffd_add_test(ffd_test_io
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
   SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
-          solids/mesh/edit_test.cpp
+          solids/mesh/edit_test.cpp solids/mesh/blend_mass_test.cpp
           solids/mesh/classify_test.cpp
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
           solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/sniff_test.cpp io/mesh/read_amf_test.cpp
