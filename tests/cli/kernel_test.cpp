@@ -7,6 +7,7 @@
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stages/blend/blend.hpp"
 #include "support/bent_lattices.hpp"
 #include "support/random_lattice.hpp"
 #include "support/reference_ffd.hpp"
@@ -296,6 +297,43 @@ TEST_CASE("ffd check: a folded lattice exits 3 and reports folds where det J <= 
   CHECK(contains(text.out, "folded.json: fold"));
   CHECK(contains(text.out, "fold at ("));
   CHECK(contains(text.err, "not certified valid"));
+}
+
+TEST_CASE("ffd check: a blend's weight box is certified (exit 0), or its folding pose reported (exit 3)",
+          "[cli][check][blend]") {
+  // A degree-3 block at rest and one shape that pushes the middle of its interior along x: the folded lattice's push
+  // (det J = 1 + w (push/l) g'(s) W_m(t) W_n(u), tests/support/random_lattice.hpp). With 8 cells det J < 0 at w = 1;
+  // on [0, 0.5] det J >= 1 - 0.5 * 8/3 * 0.5625 = 0.25 > 0.
+  const Frame frame = Frame::axis_aligned(Vec3(0, 0, 0), Vec3(10, 4, 2));
+  const ffd::test::FoldedLattice folded = ffd::test::folded_lattice(frame, {3, 3, 3}, 1, 1, 8.0);
+  const BernsteinLattice rest(frame, {3, 3, 3});
+  ffd::kernel::BlendShape push{"push", {}};
+  for (int p = 0; p < rest.num_control_points(); ++p)
+    push.displacements.push_back(folded.lattice.control_points()[p] - rest.control_points()[p]);
+  auto write_blend = [&](const std::string& name, double hi) {
+    DeformationStack s;
+    s.push_back(std::make_unique<ffd::kernel::BlendStage>(rest, std::vector<ffd::kernel::BlendShape>{push},
+                                                           std::vector<double>{0.1},
+                                                           std::vector<ffd::kernel::WeightInterval>{{0.0, hi}}, "bulge"));
+    ffd::io::write_stack(s, file(name));
+  };
+  write_blend("blend_ok.json", 0.5);
+  const Run ok = run_ffd("check blend_ok.json --json");
+  CHECK(ok.code == 0);
+  const json j = json::parse(ok.out);
+  CHECK(j["verdict"] == "valid");
+  CHECK(j["stages"][0]["rule"] == "blend_weight_box+rest_boundary");
+  CHECK(j["stages"][0]["min_det_lower_bound"].get<double>() > 0.0);
+  CHECK(j["stages"][0]["min_det_lower_bound"].get<double>() <= 0.25 + 1e-9);
+
+  write_blend("blend_fold.json", 1.0);
+  const Run bad = run_ffd("check blend_fold.json");
+  CHECK(bad.code == 3);
+  CHECK(contains(bad.out, "blend_fold.json: fold"));
+  CHECK(contains(bad.out, "at the pose ("));
+  CHECK(contains(bad.out, "in the sub-box of weights"));
+  CHECK(contains(bad.err, "not certified valid"));
+  CHECK(contains(bad.err, "blend_weight_box"));
 }
 
 TEST_CASE("ffd check: a bar bent to overlap itself is not valid (exit 3)", "[cli][check]") {

@@ -468,6 +468,63 @@ def procedural_cases():
          ["not certified valid", "stage 0: undecided", "bend_needs_solid"], code=3, stdout=True, category="stackresult")
 
 
+def blend(**extra):
+    """A valid blend stage (docs/stack-format.md "blend"): a degree (2,2,2) base at rest and two shapes that move its
+    middle control point, with fields replaced or added by extra."""
+    zero = [[0, 0, 0] for _ in range(27)]
+    mouth = [list(p) for p in zero]
+    mouth[13] = [0, 0, 0.3]
+    brow = [list(p) for p in zero]
+    brow[13] = [0.1, 0.25, 0]
+    s = {"type": "blend", "origin": [0, 0, 0], "axes": [[10, 0, 0], [0, 4, 0], [0, 0, 2]], "degree": [2, 2, 2],
+         "displacements": zero, "shapes": [{"name": "mouth", "displacements": mouth}, {"name": "brow", "displacements": brow}],
+         "weights": [0.5, 0.25], "weight_box": [[0, 1], [-0.5, 1]]}
+    s.update(extra)
+    return s
+
+
+def line_after(text, anchor, needle, occurrence=1):
+    """':LINE: ' of the occurrence-th needle after the first anchor."""
+    at = text.index(anchor)
+    for _ in range(occurrence):
+        at = text.index(needle, at + 1)
+    return ":%d: " % (text[:at].count("\n") + 1)
+
+
+def blend_cases():
+    """Malformed blend stages: each refusal names the field and its line; a weight box that folds exits 3."""
+    s = blend()
+    s["shapes"][0]["displacements"] = s["shapes"][0]["displacements"][:26]
+    t = stack_text([s])
+    case("stack_blend_shape_count.json", t, "check {file}",
+         ["stages[0].shapes[0].displacements has 26 entries, expected 27 for degree [2,2,2]",
+          line_after(t, '"shapes"', '"displacements"')], category="stack")
+    t = stack_text([blend(weights=[0.5])])
+    case("stack_blend_weights_count.json", t, "check {file}",
+         ["stages[0].weights has 1 entries, expected 2 (one per shape)", line_of(t, '"weights"')], category="stack")
+    good = stack_text([blend(weights=[0.5, 12345])])
+    t = good.replace("12345", "1e999", 1)
+    assert t != good
+    case("stack_blend_weight_overflow.json", t, "check {file}",
+         ["stages[0].weights[1] is not a finite number", line_of(t, "1e999")], category="stack")
+    t = stack_text([blend(weight_box=[[0, 1]])])
+    case("stack_blend_box_length.json", t, "check {file}",
+         ["stages[0].weight_box has 1 entries, expected 2 (one [lo, hi] per shape)", line_of(t, '"weight_box"')],
+         category="stack")
+    t = stack_text([blend(weight_box=[[0, 1], [1, 0.5]])])
+    case("stack_blend_box_reversed.json", t, "check {file}",
+         ["stages[0].weight_box[1] has lo 1 > hi 0.5", line_after(t, '"weight_box"', "[", 3)], category="stack")
+    t = stack_text([blend(weight_box=[[0, 1], [0.5]])])
+    case("stack_blend_box_not_interval.json", t, "check {file}",
+         ["stages[0].weight_box[1] must be an interval [lo, hi] of 2 numbers", line_after(t, '"weight_box"', "[", 3)],
+         category="stack")
+    # Well-formed but not valid: the mouth shape pushed far enough folds the lattice inside the weight box.
+    s = blend(weights=[0.1, 0], weight_box=[[0, 1], [0, 0]])
+    s["shapes"][0]["displacements"][13] = [0, 0, 6]
+    case("stack_blend_box_fold.json", stack_text([s]), "check {file}",
+         ["not certified valid", "stage 0: fold at (", "blend_weight_box"], code=3, stdout=True, category="stackresult")
+
+
 def stack_cases():
     good = stack_text([stage()])
     write("good/stack.json", good)
@@ -742,6 +799,7 @@ def main():
     sniff_cases()
     stack_cases()
     procedural_cases()
+    blend_cases()
     points_cases()
     implicit_cases()
     vdb_cases()
