@@ -4,4 +4,5 @@ ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_certify.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_procedural.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_edit.cpp
+                                        ${CMAKE_CURRENT_LIST_DIR}/bench_blend.cpp
                   LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)
