@@ -4,7 +4,7 @@
 #                         and evaluation core, the axial frame and trim profile of the procedural stages
 #   src/                  their code; src/bernstein/eval.cpp is the one evaluation core (docs/simd.md)
 #   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice;
-#                         twist, taper, bend, stretch: the procedural stages)
+#                         twist, taper, bend, stretch: the procedural stages; skin: two blended bones)
 add_library(ffd_kernel STATIC
   src/types.cpp
   src/stage.cpp
@@ -31,3 +31,4 @@ add_subdirectory(stages/twist)
 add_subdirectory(stages/taper)
 add_subdirectory(stages/bend)
 add_subdirectory(stages/stretch)
+add_subdirectory(stages/skin)

@@ -1,0 +1,280 @@
+// The skin stage (kernel/stages/skin): the map against a naive evaluation written here with Eigen's AngleAxis and
+// Quaternion (LBS: the weighted sum of the bones' motions; DQS: Kavan et al.'s blend of unit dual quaternions), the
+// Jacobian against central differences, the inverse round trip, the DQS blend's normalisation, and the certificate
+// against det J on dense samples (it must never say valid where det J <= 0).
+#include "ffd/kernel/stages/skin/skin.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
+#include <random>
+
+namespace {
+
+using ffd::kernel::AxialFrame;
+using ffd::kernel::Bone;
+using ffd::kernel::Frame;
+using ffd::kernel::Mat3;
+using ffd::kernel::ProfileKind;
+using ffd::kernel::SkinMethod;
+using ffd::kernel::SkinStage;
+using ffd::kernel::TrimProfile;
+using ffd::kernel::Vec3;
+using ffd::kernel::Verdict;
+
+constexpr double kPi = 3.14159265358979323846;
+// The map against the naive evaluation: a few dozen operations on coordinates of size ~3.
+constexpr double kMapTolerance = 1e-13;
+// Central differences with step 1e-6: truncation ~1e-12 |F'''|, rounding ~1e-16/1e-6 = 1e-10.
+constexpr double kFiniteDifferenceStep = 1e-6;
+constexpr double kFiniteDifferenceTolerance = 1e-8;
+// The inverse round trip, relative to the band length.
+constexpr double kRoundTrip = 1e-12;
+
+Bone bone(double degrees, Vec3 axis, Vec3 pivot = Vec3::Zero(), Vec3 translation = Vec3::Zero()) {
+  Bone b;
+  b.rotation_degrees = degrees;
+  b.axis = axis;
+  b.pivot = pivot;
+  b.translation = translation;
+  return b;
+}
+
+// A skin with a general weight axis and bones with pivots and translations (no axis special).
+SkinStage general(SkinMethod method, ProfileKind kind) {
+  const std::array<Bone, 2> bones{bone(20.0, Vec3(0.3, -1, 0.5), Vec3(0.2, 0.1, -0.3), Vec3(0.05, -0.1, 0.2)),
+                                  bone(-75.0, Vec3(1, 0.4, 2), Vec3(-0.1, 0.3, 0.4), Vec3(0.3, 0.2, -0.1))};
+  return SkinStage(method, bones, AxialFrame(Vec3(0.1, -0.2, 0.3), Vec3(1, 0.5, -0.2), Vec3(0, 0, 1)),
+                   TrimProfile(-0.6, 0.9, kind), "general");
+}
+
+// The seed's elbow along x: bone 0 fixed, bone 1 turned by `degrees` about `axis` through the origin, band [-h, h].
+SkinStage elbow(SkinMethod method, double degrees, Vec3 axis, double h, ProfileKind kind = ProfileKind::Linear) {
+  const std::array<Bone, 2> bones{bone(0.0, Vec3::UnitZ()), bone(degrees, axis)};
+  return SkinStage(method, bones, AxialFrame(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY()), TrimProfile(-h, h, kind));
+}
+
+// The naive evaluation.
+Eigen::Isometry3d motion(const Bone& b) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(b.translation + b.pivot);
+  T.rotate(Eigen::AngleAxisd(b.rotation_degrees * kPi / 180.0, b.axis.normalized()));
+  T.translate(-b.pivot);
+  return T;
+}
+
+double naive_weight(const SkinStage& s, const Vec3& x) {
+  const double z = (x - s.frame().origin()).dot(s.frame().given_axis().normalized());
+  const double a = s.profile().a(), b = s.profile().b();
+  const double t = std::clamp((z - a) / (b - a), 0.0, 1.0);
+  return s.profile().kind() == ProfileKind::Linear ? t : t * t * (3.0 - 2.0 * t);
+}
+
+Vec3 naive_map(const SkinStage& s, const Vec3& x) {
+  const double w = naive_weight(s, x);
+  const Eigen::Isometry3d T0 = motion(s.bones()[0]), T1 = motion(s.bones()[1]);
+  if (s.method() == SkinMethod::Linear) return (1.0 - w) * (T0 * x) + w * (T1 * x);
+  Eigen::Quaterniond r[2] = {Eigen::Quaterniond(T0.rotation()), Eigen::Quaterniond(T1.rotation())};
+  Eigen::Quaterniond d[2];
+  const Vec3 t[2] = {T0.translation(), T1.translation()};
+  for (int j = 0; j < 2; ++j) {
+    d[j] = Eigen::Quaterniond(0.0, t[j].x(), t[j].y(), t[j].z()) * r[j];
+    d[j].coeffs() *= 0.5;
+  }
+  const double sign = r[0].coeffs().dot(r[1].coeffs()) < 0.0 ? -1.0 : 1.0;
+  Eigen::Quaterniond br, bd;
+  br.coeffs() = (1.0 - w) * r[0].coeffs() + w * sign * r[1].coeffs();
+  bd.coeffs() = (1.0 - w) * d[0].coeffs() + w * sign * d[1].coeffs();
+  const double n = br.norm();
+  br.coeffs() /= n;
+  bd.coeffs() /= n;
+  const Vec3 trans = 2.0 * (bd * br.conjugate()).vec();
+  return br.toRotationMatrix() * x + trans;
+}
+
+Mat3 central_difference(const SkinStage& s, const Vec3& x) {
+  Mat3 J;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 e = Vec3::Zero();
+    e[k] = kFiniteDifferenceStep;
+    J.col(k) = (s.map(x + e) - s.map(x - e)) / (2.0 * kFiniteDifferenceStep);
+  }
+  return J;
+}
+
+std::vector<Vec3> samples(int n, double half, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-half, half);
+  std::vector<Vec3> out;
+  for (int i = 0; i < n; ++i) out.emplace_back(u(rng), u(rng), u(rng));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("skin: the map agrees with a naive evaluation of LBS and DQS", "[kernel][skin]") {
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (ProfileKind k : {ProfileKind::Linear, ProfileKind::Smooth}) {
+      const SkinStage s = general(m, k);
+      for (const Vec3& x : samples(400, 1.5, 1)) {
+        INFO("method " << to_string(m) << " x " << x.transpose());
+        CHECK((s.map(x) - naive_map(s, x)).norm() <= kMapTolerance);
+      }
+    }
+}
+
+TEST_CASE("skin: the tails are the bones' rigid motions", "[kernel][skin]") {
+  const SkinStage s = general(SkinMethod::DualQuaternion, ProfileKind::Smooth);
+  const Vec3 below = Vec3(0.1, -0.2, 0.3) - 2.0 * Vec3(1, 0.5, -0.2).normalized();
+  const Vec3 above = Vec3(0.1, -0.2, 0.3) + 2.0 * Vec3(1, 0.5, -0.2).normalized();
+  CHECK((s.map(below) - motion(s.bones()[0]) * below).norm() <= kMapTolerance);
+  CHECK((s.map(above) - motion(s.bones()[1]) * above).norm() <= kMapTolerance);
+  CHECK((s.jacobian(above) - motion(s.bones()[1]).rotation()).norm() <= kMapTolerance);
+}
+
+TEST_CASE("skin: the Jacobian agrees with central differences, and det J with its closed form", "[kernel][skin]") {
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (ProfileKind k : {ProfileKind::Linear, ProfileKind::Smooth}) {
+      const SkinStage s = general(m, k);
+      for (const Vec3& x : samples(300, 1.5, 2)) {
+        const double z = s.frame().axial(x);
+        // Central differences straddling a band plane see the kink, not the derivative.
+        if (std::abs(z - s.profile().a()) < 1e-4 || std::abs(z - s.profile().b()) < 1e-4) continue;
+        INFO("method " << to_string(m) << " x " << x.transpose());
+        const Mat3 J = s.jacobian(x);
+        CHECK((J - central_difference(s, x)).norm() <= kFiniteDifferenceTolerance * (1.0 + J.norm()));
+        CHECK(std::abs(s.det_jacobian(x) - J.determinant()) <= 1e-12 * (1.0 + J.norm() * J.norm() * J.norm()));
+      }
+    }
+}
+
+TEST_CASE("skin: the DQS blend is a unit quaternion and a rigid motion at every weight", "[kernel][skin]") {
+  const SkinStage s = general(SkinMethod::DualQuaternion, ProfileKind::Linear);
+  for (int i = 0; i <= 64; ++i) {
+    const ffd::kernel::DualQuaternion c = s.blend(i / 64.0);
+    CHECK(std::abs(c.r.norm() - 1.0) <= 1e-15);
+    const Mat3 R = (c.r[0] * c.r[0] - c.r.tail<3>().squaredNorm()) * Mat3::Identity() +
+                   2.0 * c.r.tail<3>() * c.r.tail<3>().transpose() +
+                   2.0 * c.r[0] * (Mat3() << 0, -c.r[3], c.r[2], c.r[3], 0, -c.r[1], -c.r[2], c.r[1], 0).finished();
+    CHECK((R.transpose() * R - Mat3::Identity()).norm() <= 1e-14);
+  }
+  // The 180° twist: the bones' rotations are orthogonal as quaternions; the blend at w = 1/2 is still unit.
+  const SkinStage t = elbow(SkinMethod::DualQuaternion, 180.0, Vec3::UnitX(), 0.5);
+  CHECK(std::abs(t.blend(0.5).r.norm() - 1.0) <= 1e-15);
+  CHECK(t.bone_dual_quaternion(0).r.dot(t.bone_dual_quaternion(1).r) >= 0.0);
+  // Bones more than half a turn apart as quaternions are sign-aligned (the shorter way round).
+  const SkinStage u = elbow(SkinMethod::DualQuaternion, 270.0, Vec3::UnitX(), 0.5);
+  CHECK(u.bone_dual_quaternion(0).r.dot(u.bone_dual_quaternion(1).r) >= 0.0);
+  // DQS keeps the per-plane motion rigid: the Jacobian at fixed weight is a rotation (det J = 1 + rank-one term).
+  CHECK(std::abs(t.det_jacobian(Vec3(0.1, 0.3, -0.2)) - 1.0) <= 1e-13);
+}
+
+TEST_CASE("skin: the inverse round trip is within 1e-12 of the band length", "[kernel][skin]") {
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (ProfileKind k : {ProfileKind::Linear, ProfileKind::Smooth}) {
+      const SkinStage s = general(m, k);
+      int checked = 0;
+      for (const Vec3& x : samples(300, 0.6, 3)) {
+        if (!(s.det_jacobian(x) > 0.2)) continue;  // near a fold the preimage may not be unique
+        const Vec3 y = s.map(x);
+        const ffd::kernel::InverseResult r = s.inverse(y);
+        INFO("method " << to_string(m) << " x " << x.transpose());
+        REQUIRE(r.ok());
+        CHECK((s.map(r.point) - y).norm() <= kRoundTrip * s.diameter());
+        ++checked;
+      }
+      CHECK(checked > 100);
+    }
+  // The elbow, whose preimages are unique on the part: the inverse finds the point itself.
+  const SkinStage e = elbow(SkinMethod::Linear, 90.0, Vec3::UnitZ(), 1.0);
+  for (const Vec3& x : samples(200, 0.5, 4)) {
+    const Vec3 p = Vec3(4.0 * x.x(), x.y(), x.z());
+    const ffd::kernel::InverseResult r = e.inverse(e.map(p));
+    REQUIRE(r.ok());
+    CHECK((r.point - p).norm() <= 1e-10);
+    CHECK_FALSE(e.all_preimages(e.map(p)).empty());
+  }
+}
+
+TEST_CASE("skin: the certificate never says valid where dense samples find det J <= 0", "[kernel][skin][certificate]") {
+  int valid = 0, folds = 0;
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (ProfileKind k : {ProfileKind::Linear, ProfileKind::Smooth})
+      for (double degrees : {30.0, 90.0, 150.0, 179.0})
+        for (double h : {0.1, 0.3, 1.0})
+          for (const Vec3& axis : {Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(1, 1, 1)}) {
+            const SkinStage s = elbow(m, degrees, axis, h, k);
+            const Frame box = Frame::axis_aligned(Vec3(-2, -0.5, -0.5), Vec3(2, 0.5, 0.5));
+            const ffd::kernel::ValidityReport r = s.certify_within(box);
+            double min_det = std::numeric_limits<double>::infinity();
+            // Dense samples of the box's part in the band (x in [-h, h]), corners of the cross-section included.
+            for (int i = 0; i <= 40; ++i)
+              for (int j = 0; j <= 10; ++j)
+                for (int l = 0; l <= 10; ++l) {
+                  const Vec3 x(-h + 2.0 * h * i / 40.0, -0.5 + j / 10.0, -0.5 + l / 10.0);
+                  min_det = std::min(min_det, s.det_jacobian(x));
+                }
+            INFO("method " << to_string(m) << " degrees " << degrees << " h " << h << " axis " << axis.transpose()
+                           << " rule " << r.rule << ": " << r.detail);
+            if (min_det <= 0.0) CHECK(r.verdict != Verdict::Valid);
+            if (min_det <= 0.0) CHECK(!r.jacobian_positive);
+            if (r.jacobian_positive) CHECK(r.min_det_lower_bound <= min_det);
+            if (r.verdict == Verdict::Fold) {
+              REQUIRE_FALSE(r.folds.empty());
+              CHECK(s.det_jacobian(r.folds.front().point) <= 0.0);
+              CHECK(ffd::kernel::in_unit_cube(box.to_local(r.folds.front().point), 1e-9));
+              ++folds;
+            }
+            if (r.verdict == Verdict::Valid) ++valid;
+          }
+  // Both outcomes occur (a test that cannot fail is a bug): twists are valid, sharp narrow bends fold.
+  CHECK(valid > 0);
+  CHECK(folds > 0);
+}
+
+TEST_CASE("skin: a twist is certified valid on the part; a bend alone is undecided", "[kernel][skin][certificate]") {
+  const Frame box = Frame::axis_aligned(Vec3(-2, -0.5, -0.5), Vec3(2, 0.5, 0.5));
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+    const SkinStage twist = elbow(m, 90.0, Vec3::UnitX(), 1.0);
+    CHECK(twist.certify_within(box).verdict == Verdict::Valid);
+    const SkinStage bend = elbow(m, 60.0, Vec3::UnitZ(), 1.0);
+    CHECK(bend.needs_solid());
+    CHECK(bend.certify().verdict == Verdict::Undecided);
+    CHECK(bend.certify_within(box).jacobian_positive);
+  }
+  // DQS folds at a sharp bend with a narrow band (det J = 1 - φ'(w) y / (2h) for this elbow).
+  const SkinStage sharp = elbow(SkinMethod::DualQuaternion, 150.0, Vec3::UnitZ(), 0.1);
+  CHECK(sharp.certify_within(box).verdict == Verdict::Fold);
+  // Rigid bones: the stage is one rigid motion.
+  const SkinStage rigid = elbow(SkinMethod::Linear, 0.0, Vec3::UnitZ(), 1.0);
+  CHECK(rigid.certify().verdict == Verdict::Valid);
+  CHECK(rigid.kink_planes().empty());
+  CHECK(elbow(SkinMethod::Linear, 30.0, Vec3::UnitZ(), 1.0).kink_planes().size() == 2);
+}
+
+TEST_CASE("skin: the Lipschitz bound within a box bounds |J| on samples", "[kernel][skin]") {
+  const Frame box = Frame::axis_aligned(Vec3(-1.5, -1, -1), Vec3(1.5, 1, 1));
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+    const SkinStage s = general(m, ProfileKind::Smooth);
+    const double L = s.lipschitz_bound_within(box);
+    for (const Vec3& x : samples(500, 1.0, 5)) {
+      const Vec3 p = Vec3(1.5 * x.x(), x.y(), x.z());
+      Eigen::JacobiSVD<Mat3> svd(s.jacobian(p));
+      CHECK(svd.singularValues()[0] <= L);
+    }
+  }
+}
+
+TEST_CASE("skin: refuses non-finite values and zero bone axes", "[kernel][skin]") {
+  const AxialFrame f(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY());
+  const TrimProfile p(-1, 1, ProfileKind::Linear);
+  CHECK_THROWS_AS(SkinStage(SkinMethod::Linear, {bone(0, Vec3::UnitZ()), bone(NAN, Vec3::UnitZ())}, f, p),
+                  ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(SkinStage(SkinMethod::Linear, {bone(0, Vec3::UnitZ()), bone(10, Vec3::Zero())}, f, p),
+                  ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(SkinStage(SkinMethod::Linear, {bone(0, Vec3::UnitZ()), bone(10, Vec3::UnitZ(), Vec3(INFINITY, 0, 0))}, f, p),
+                  ffd::kernel::InvalidArgument);
+}
