@@ -17,8 +17,19 @@
 // 2. Injectivity, once det J > 0 is proven: the box meets one rigid part only (rule "skin_tail_only"); or both bones
 //    keep every plane z = const (rotations about axes parallel to the weight axis, no motion along it; rule
 //    "skin_plane_preserving"): then LBS and DQS map each plane into itself by one affine map whose in-plane
-//    determinant is det J > 0, so distinct points never meet. Otherwise the certificate says Undecided: det J > 0
-//    is proven and reported, injectivity is not.
+//    determinant is det J > 0, so distinct points never meet. Otherwise the slice-root rule ("skin_slice_roots"):
+//    every plane z = const is mapped by one affine map S_z (x -> Jw(z) x + k(z); bone 0's below the band, bone 1's
+//    above), invertible when the bones' relative rotation is below 180° (LBS: σ_min(Jw) >= cos(α/2); DQS: a
+//    rotation). For an image point y let h(z) = z(S_z⁻¹ y) - z: its roots are y's preimages, and at a root
+//    h' = -det J / det Jw (-1 in the tails). If F(x1) = F(x2) = y for x1, x2 in the box with z1 < z2, both roots have
+//    h' < 0, so between them lies a root z3 approached from below, h'(z3⁻) >= 0: a preimage x3 = S_z3⁻¹ y in the
+//    band with det J(x3) <= 0. So F is injective on the box when det J > 0 on every x3 = S_z⁻¹ y with y in F(box)
+//    and z in the box's band range. That set is covered piece by piece: the band range is cut into n pieces; F(box)
+//    is covered by T_0(box below the band), T_1(box above) and, for each band piece, S_m(box ∩ piece) grown by
+//    (half its length)·max p'·max |∂F/∂w|; each pulled back by S_zm⁻¹ (zm a piece's middle), grown by the pull-back's
+//    1/σ_min and by how far S_z⁻¹ y moves over the piece (bootstrapped: its speed p' |Jw⁻¹ ∂F/∂w| is bounded on a
+//    region twice as wide as the move found), and cut by the piece's slab, gives the piece's lateral rectangle, on
+//    which det J > 0 is proven by the corner-line Bernstein bound of step 1. n = 16, 64, 256 are tried.
 #include "ffd/kernel/stages/skin/skin.hpp"
 
 #include <Eigen/LU>
@@ -122,6 +133,31 @@ struct SkinCertifier {
     return g;
   }
 
+  // Whether det J > 0 is proven on the prism [d_lo, d_hi] × [e_lo, e_hi] × [z1, z2] of the closed band (the
+  // corner-line bound, halving z up to `depth` times).
+  bool det_positive_on(double dl, double dh, double el, double eh, double z1, double z2, int depth) const {
+    const int degree = col.degree;
+    std::vector<double> g(degree + 1);
+    const double lines[4][2] = {{dl, el}, {dh, el}, {dl, eh}, {dh, eh}};
+    double lb = std::numeric_limits<double>::infinity();
+    for (const auto& line : lines) {
+      double err = 0.0;
+      for (int k = 0; k <= degree; ++k) g[k] = sample(Vec3(line[0], line[1], z1 + (z2 - z1) * col.nodes[k]), err);
+      const Eigen::VectorXd coeff = col.inverse * Eigen::Map<const Eigen::VectorXd>(g.data(), degree + 1);
+      lb = std::min(lb, coeff.minCoeff() - col.inverse_norm * err * (1.0 + 1e-6));
+    }
+    if (lb > 0.0) return true;
+    if (depth <= 0) return false;
+    const double mid = 0.5 * (z1 + z2);
+    return det_positive_on(dl, dh, el, eh, z1, mid, depth - 1) && det_positive_on(dl, dh, el, eh, mid, z2, depth - 1);
+  }
+
+  // The plane map S_z of the band (z in [a, b]): x -> A x + k, world components.
+  void slice(double z, Mat3& A, Vec3& k) const { s.blend_at(Vec3::Zero(), s.profile_.value(z), &k, &A, nullptr); }
+
+  // The slice-root rule (see above) with n pieces of [za, zb]; `sigma` a lower bound of σ_min(Jw) on the band.
+  bool slice_roots(double za, double zb, int n, double sigma, int depth) const;
+
   // The true det J at a world point of the box, nudged into the open band toward `toward` (local) when it lies on a
   // band plane; nullopt when no nudge gets it inside.
   std::optional<Fold> probe(const Vec3& l, const Vec3& toward) const {
@@ -134,6 +170,102 @@ struct SkinCertifier {
     return std::nullopt;
   }
 };
+
+bool SkinCertifier::slice_roots(double za, double zb, int n, double sigma, int depth) const {
+  const AxialFrame& f = s.frame_;
+  const TrimProfile& pr = s.profile_;
+  const double inf = std::numeric_limits<double>::infinity();
+  // A source: world corners of a parallelepiped X (the axial prism of a part of the box), the affine map A, k it
+  // moves by, and the growth covering the part's true image.
+  struct Source {
+    std::array<Vec3, 8> world;
+    Mat3 A;
+    Vec3 k;
+    double grow;
+  };
+  const auto prism_of = [&](double z1, double z2, std::array<Vec3, 8>& world) {
+    const std::vector<Vec3> v = band_vertices(corners, z1, z2);
+    if (v.empty()) return false;
+    Vec3 lo = Vec3::Constant(inf), hi = Vec3::Constant(-inf);
+    for (const Vec3& p : v) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    for (int c = 0; c < 8; ++c)
+      world[c] = f.to_world(Vec3(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z()));
+    return true;
+  };
+  std::vector<Source> sources;
+  Source src;
+  if (prism_of(-inf, pr.a(), src.world)) {
+    src.A = s.R_[0];
+    src.k = s.c_[0];
+    src.grow = 0.0;
+    sources.push_back(src);
+  }
+  if (prism_of(pr.b(), inf, src.world)) {
+    src.A = s.R_[1];
+    src.k = s.c_[1];
+    src.grow = 0.0;
+    sources.push_back(src);
+  }
+  const double piece = (zb - za) / n;
+  for (int i = 0; i < n; ++i) {
+    const double s1 = za + piece * i, s2 = i + 1 == n ? zb : za + piece * (i + 1);
+    if (!prism_of(s1, s2, src.world)) continue;
+    slice(0.5 * (s1 + s2), src.A, src.k);
+    src.grow = 0.5 * (s2 - s1) * pr.max_derivative(s1, s2) * s.dfdw_bound(src.world) * (1.0 + 1e-9);
+    sources.push_back(src);
+  }
+  for (int j = 0; j < n; ++j) {
+    const double z1 = za + piece * j, z2 = j + 1 == n ? zb : za + piece * (j + 1), zm = 0.5 * (z1 + z2);
+    Mat3 A;
+    Vec3 k;
+    slice(zm, A, k);
+    const Mat3 Ainv = A.inverse();
+    const double pmax = pr.max_derivative(z1, z2);
+    // The pulled-back parallelepipeds (local corners) and their growth by the sources' own.
+    std::vector<std::array<Vec3, 8>> Q(sources.size());
+    std::vector<double> grow(sources.size());
+    Vec3 lo = Vec3::Constant(inf), hi = Vec3::Constant(-inf);
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      for (int c = 0; c < 8; ++c) {
+        const Vec3 x = Ainv * (sources[i].A * sources[i].world[c] + sources[i].k - k);
+        Q[i][c] = f.to_local(x);
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+      }
+      grow[i] = sources[i].grow / sigma;
+    }
+    // How far S_z⁻¹ y moves for z in the piece: speed <= max p' · |∂F/∂w| / σ on a region, bootstrapped.
+    double g_max = 0.0;
+    for (double gr : grow) g_max = std::max(g_max, gr);
+    const auto speed_on = [&](double margin) {
+      std::array<Vec3, 8> w;
+      for (int c = 0; c < 8; ++c)  // the world box of the pulled-back corners, grown by margin + g_max
+        w[c] = Vec3(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z()) +
+               (margin + g_max) * Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+      return pmax * s.dfdw_bound(w) / sigma;
+    };
+    const double move0 = 0.5 * (z2 - z1) * speed_on(0.0);
+    const double move = 0.5 * (z2 - z1) * speed_on(2.0 * move0 + 1e-300);
+    if (!(move <= 2.0 * move0 + 1e-300) || !std::isfinite(move)) return false;
+    // The lateral rectangle of the piece.
+    double dl = inf, dh = -inf, el = inf, eh = -inf;
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const double r = (grow[i] + move) * (1.0 + 1e-9) + 1e-12 * (1.0 + hi.norm() + lo.norm());
+      for (const Vec3& v : band_vertices(Q[i], z1 - r, z2 + r)) {
+        dl = std::min(dl, v.x() - r);
+        dh = std::max(dh, v.x() + r);
+        el = std::min(el, v.y() - r);
+        eh = std::max(eh, v.y() + r);
+      }
+    }
+    if (!(dl <= dh)) continue;  // no preimage of F(box) on this piece's planes
+    if (!det_positive_on(dl, dh, el, eh, z1, z2, depth)) return false;
+  }
+  return true;
+}
 
 ValidityReport SkinStage::certify_within(const Frame& box, const CertifyOptions& options) const {
   if (rigid_) return certify(options);
@@ -263,10 +395,29 @@ ValidityReport SkinStage::certify_within(const Frame& box, const CertifyOptions&
     r.detail = detail.str();
     return r;
   }
+  // The slice-root rule needs every plane map invertible: the bones' relative rotation below 180° (LBS).
+  double sigma = 1.0;
+  if (method_ == SkinMethod::Linear) {
+    const double cos_alpha = std::clamp(0.5 * ((R_[0].transpose() * R_[1]).trace() - 1.0), -1.0, 1.0);
+    sigma = std::sqrt(std::max(0.0, 0.5 * (1.0 + cos_alpha))) * (1.0 - 1e-9) - 1e-12;
+  }
+  if (sigma > 1e-6) {
+    for (const int n : {16, 64, 256}) {
+      if (cert.slice_roots(za, zb, n, sigma, 4)) {
+        r.verdict = Verdict::Valid;
+        r.injective = true;
+        r.rule = "skin_bernstein_det+skin_slice_roots";
+        detail << "; every preimage in the band of the box's image (covered in " << n
+               << " pieces) has det J > 0, so no two points of the box share an image";
+        r.detail = detail.str();
+        return r;
+      }
+    }
+  }
   r.verdict = Verdict::Undecided;
   r.rule = "skin_bernstein_det+injectivity(not shown)";
-  detail << "; injectivity is not shown: the bones move planes across the weight axis (a bend), and the skin has no "
-            "rule yet that proves the bent parts' images apart";
+  detail << "; injectivity is not shown: the bones move planes across the weight axis (a bend) and the slice-root "
+            "rule found no proof (det J may not be positive where other parts of the solid's image pull back to)";
   r.detail = detail.str();
   return r;
 }

@@ -287,33 +287,37 @@ double SkinStage::lipschitz_bound() const {
   return rigid_ ? 1.0 : std::numeric_limits<double>::infinity();
 }
 
+double SkinStage::dfdw_bound(const std::array<Vec3, 8>& corners) const {
+  double u = 0.0;
+  if (method_ == SkinMethod::Linear) {
+    // ∂F/∂w = T_1 x - T_0 x, affine in x and free of w: its norm is convex, largest at a corner.
+    for (const Vec3& x : corners) u = std::max(u, (bone_map(1, x) - bone_map(0, x)).norm());
+    return u * (1.0 + kProceduralBoundSlack);
+  }
+  // |R' x + t'| <= 2|r'| |x| + |t'| (R' = R [ω]×, |ω| <= 2|r'|) with |r'| <= |δ_r|/n, |t'| <= 2(|d'| + |d||r'|),
+  // |d| <= max |d_j| / n, |d'| <= (|δ_d| + |d||δ_r|)/n, and n = |b_r| >= n_min over w in [0, 1] (a quadratic's
+  // minimum). Bound doubled for the rounding of the few operations (|x| may be large beside them).
+  const Vec4 dr = q_[1].r - q_[0].r, dd = q_[1].d - q_[0].d;
+  const double den = dr.squaredNorm();
+  const double wmin = den > 0.0 ? std::clamp(-q_[0].r.dot(dr) / den, 0.0, 1.0) : 0.0;
+  const double n_min = std::max(((1.0 - wmin) * q_[0].r + wmin * q_[1].r).norm() * (1.0 - 1e-12), 0.5);
+  const double D = std::max(q_[0].d.norm(), q_[1].d.norm()) / n_min;
+  const double rp = dr.norm() / n_min;
+  const double dp = (dd.norm() + D * dr.norm()) / n_min;
+  double xmax = 0.0;
+  for (const Vec3& x : corners) xmax = std::max(xmax, x.norm());
+  return 2.0 * (2.0 * rp * xmax + 2.0 * (dp + D * rp));
+}
+
 double SkinStage::lipschitz_bound_within(const Frame& box) const {
   if (rigid_) return 1.0;
   // |J| <= |∂F/∂x at fixed w| + p' |∂F/∂w|, the first <= 1 (a convex blend of rotations, or one rotation).
   const AxialExtent ext = axial_extent(frame_, box);
   const double pmax = profile_.max_derivative(ext.z_lo, ext.z_hi);
   if (pmax == 0.0) return 1.0 + kProceduralBoundSlack;
-  double u = 0.0;
-  if (method_ == SkinMethod::Linear) {
-    // ∂F/∂w = T_1 x - T_0 x, affine in x: its norm is convex, largest at a corner.
-    for (int c = 0; c < 8; ++c) {
-      const Vec3 x = box.to_world(Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
-      u = std::max(u, (bone_map(1, x) - bone_map(0, x)).norm());
-    }
-  } else {
-    // |R' x + t'| <= |r'| 2|x| + |t'| with |r'| <= |δ_r|/n, |t'| <= 2(|d'| + |d||r'|), n >= n_min over w in [0, 1].
-    const Vec4 dr = q_[1].r - q_[0].r, dd = q_[1].d - q_[0].d;
-    const double den = dr.squaredNorm();
-    const double wmin = den > 0.0 ? std::clamp(-q_[0].r.dot(dr) / den, 0.0, 1.0) : 0.0;
-    const double n_min = std::max(((1.0 - wmin) * q_[0].r + wmin * q_[1].r).norm() * (1.0 - 1e-12), 0.5);
-    const double D = std::max(q_[0].d.norm(), q_[1].d.norm()) / n_min;
-    const double rp = dr.norm() / n_min;
-    const double dp = (dd.norm() + D * dr.norm()) / n_min;
-    double xmax = 0.0;
-    for (int c = 0; c < 8; ++c) xmax = std::max(xmax, box.to_world(Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1)).norm());
-    u = 4.0 * rp * xmax + 2.0 * (dp + D * rp);
-  }
-  return (1.0 + pmax * u) * (1.0 + kProceduralBoundSlack);
+  std::array<Vec3, 8> corners;
+  for (int c = 0; c < 8; ++c) corners[c] = box.to_world(Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
+  return (1.0 + pmax * dfdw_bound(corners)) * (1.0 + kProceduralBoundSlack);
 }
 
 std::vector<Plane> SkinStage::kink_planes() const {

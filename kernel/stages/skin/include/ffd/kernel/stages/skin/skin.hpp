@@ -123,7 +123,9 @@ class SkinStage final : public Stage {
  private:
   // The map at weight w and the derivative ∂F/∂w at x (J = ∂F/∂x at fixed w + ∂F/∂w ⊗ ∇w).
   void blend_at(const Vec3& x, double w, Vec3* y, Mat3* Jw, Vec3* dFdw) const;
-  // The slab's piece of the det J certificate (certificate.cpp).
+  // An upper bound of |∂F/∂w| over the parallelepiped with these world corners, for every w in [0, 1].
+  double dfdw_bound(const std::array<Vec3, 8>& corners) const;
+  // The det J bounds and the injectivity rule of the certificate (certificate.cpp).
   friend struct SkinCertifier;
 
   SkinMethod method_;
