@@ -31,17 +31,17 @@ ffd_add_test(ffd_test_kernel
   SOURCES kernel/bernstein_test.cpp kernel/lattice_test.cpp kernel/certificate_test.cpp
           kernel/certificate_family_test.cpp kernel/inverse_test.cpp kernel/stack_test.cpp
           kernel/edge_cases_test.cpp kernel/simd_test.cpp kernel/stage_test.cpp kernel/procedural_test.cpp
-          kernel/edit_test.cpp
+          kernel/edit_test.cpp kernel/skin_test.cpp
   LIBS ffd_kernel)
 
 # The readers and writers that need no CGAL or OpenVDB (run under the sanitizers in CI).
 ffd_add_test(ffd_test_io
-  SOURCES io/json/positioned_test.cpp io/stack/file_test.cpp io/stack/procedural_test.cpp io/text/points_test.cpp
+  SOURCES io/json/positioned_test.cpp io/stack/file_test.cpp io/stack/procedural_test.cpp io/stack/skin_test.cpp io/text/points_test.cpp
   LIBS ffd_io_json ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
 
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
-  SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
+  SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp solids/mesh/skin_mass_test.cpp
           solids/mesh/edit_test.cpp
           solids/mesh/classify_test.cpp
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp

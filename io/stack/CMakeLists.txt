@@ -7,6 +7,7 @@ add_library(ffd_io_stack STATIC
   src/taper_codec.cpp
   src/bend_codec.cpp
   src/stretch_codec.cpp
+  src/skin_codec.cpp
 )
 target_include_directories(ffd_io_stack PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ffd_io_stack PUBLIC ffd_io_core ffd_kernel PRIVATE ffd_io_json)

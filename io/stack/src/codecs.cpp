@@ -9,10 +9,11 @@ StageCodec twist_codec();
 StageCodec taper_codec();
 StageCodec bend_codec();
 StageCodec stretch_codec();
+StageCodec skin_codec();
 
 const std::vector<StageCodec>& stage_codecs() {
   static const std::vector<StageCodec> codecs{
-      bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(),
+      bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(), skin_codec(),
   };
   return codecs;
 }
