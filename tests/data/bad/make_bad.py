@@ -468,6 +468,62 @@ def procedural_cases():
          ["not certified valid", "stage 0: undecided", "bend_needs_solid"], code=3, stdout=True, category="stackresult")
 
 
+def skin(method="linear", bones=None, **weights):
+    """A valid skin stage (docs/stack-format.md "skin"): the format page's elbow, weight fields replaced by weights."""
+    if bones is None:
+        bones = [{"name": "upper", "rotation_degrees": 0, "axis": [0, 0, 1], "pivot": [0, 0, 0], "translation": [0, 0, 0]},
+                 {"name": "lower", "rotation_degrees": 90, "axis": [0, 0, 1], "pivot": [0, 0, 0], "translation": [0, 0, 0]}]
+    w = {"type": "axis", "origin": [0, 0, 0], "axis": [1, 0, 0], "range": [-0.5, 0.5], "profile": "linear"}
+    w.update(weights)
+    return {"type": "skin", "name": "elbow", "method": method, "bones": bones, "weights": w}
+
+
+def skin_cases():
+    """Malformed skin stages: each refusal names the field and its line."""
+    def line_after(text, first, needle):
+        """line_of for the first needle after the first occurrence of first."""
+        at = text.index(needle, text.index(first))
+        return ":%d: " % (text[:at].count("\n") + 1)
+
+    def bad(name, stage, expect, where):
+        t = stack_text([stage])
+        case(name, t, "check {file}", expect + [where(t)], category="stack")
+
+    bad("stack_skin_unknown_method.json", skin(method="cubic"), ["stages[0].method \"cubic\" is not a skinning method"],
+        lambda t: line_of(t, '"method"'))
+    bad("stack_skin_weights_lattice.json", skin(type="lattice"),
+        ["stages[0].weights.type \"lattice\" is not supported yet"], lambda t: line_after(t, '"weights"', '"type"'))
+    bad("stack_skin_weights_zero_axis.json", skin(axis=[0, 0, 0]), ["stages[0].weights.axis is the zero vector"],
+        lambda t: line_after(t, '"weights"', '"axis": ['))
+    bad("stack_skin_weights_range_reversed.json", skin(range=[0.5, -0.5]),
+        ["stages[0].weights.range is [0.5, -0.5]: it needs a < b"], lambda t: line_after(t, '"weights"', '"range"'))
+    bad("stack_skin_weights_range_empty.json", skin(range=[0.5, 0.5]),
+        ["stages[0].weights.range is [0.5, 0.5]: it needs a < b"], lambda t: line_after(t, '"weights"', '"range"'))
+    three = skin()["bones"] + [{"rotation_degrees": 10, "axis": [0, 0, 1]}]
+    bad("stack_skin_three_bones.json", skin(bones=three),
+        ["stages[0].bones has 3 bones; \"axis\" weights blend exactly 2"], lambda t: line_of(t, '"bones"'))
+    bad("stack_skin_one_bone.json", skin(bones=skin()["bones"][:1]),
+        ["stages[0].bones has 1 bones; \"axis\" weights blend exactly 2"], lambda t: line_of(t, '"bones"'))
+    zero = skin()["bones"]
+    zero[1]["axis"] = [0, 0, 0]
+    bad("stack_skin_bone_zero_axis.json", skin(bones=zero), ["stages[0].bones[1].axis is the zero vector"],
+        lambda t: line_after(t, '"lower"', '"axis"'))
+    bad("stack_skin_weights_unknown_profile.json", skin(profile="cubic"),
+        ["stages[0].weights.profile \"cubic\" is not a profile"], lambda t: line_of(t, '"profile"'))
+    good = stack_text([skin()])
+    t = good.replace('"rotation_degrees": 90', '"rotation_degrees": 1e999', 1)
+    assert t != good
+    case("stack_skin_angle_overflow.json", t, "check {file}",
+         ["stages[0].bones[1].rotation_degrees is not a finite number", line_of(t, '1e999')], category="stack")
+    t = good.replace('-0.5,', '-1e999,', 1)
+    assert t != good
+    case("stack_skin_range_overflow.json", t, "check {file}",
+         ["stages[0].weights.range[0] is not a finite number", line_of(t, '-1e999')], category="stack")
+    # Well-formed but not decided alone: a skin's certificate needs the solid.
+    case("stack_skin_needs_solid.json", good, "check {file}",
+         ["not certified valid", "stage 0 (\"elbow\"): undecided", "skin_needs_solid"], code=3, stdout=True, category="stackresult")
+
+
 def stack_cases():
     good = stack_text([stage()])
     write("good/stack.json", good)
@@ -742,6 +798,7 @@ def main():
     sniff_cases()
     stack_cases()
     procedural_cases()
+    skin_cases()
     points_cases()
     implicit_cases()
     vdb_cases()
