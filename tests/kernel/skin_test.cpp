@@ -235,16 +235,28 @@ TEST_CASE("skin: the certificate never says valid where dense samples find det J
   CHECK(folds > 0);
 }
 
-TEST_CASE("skin: a twist is certified valid on the part; a bend alone is undecided", "[kernel][skin][certificate]") {
-  const Frame box = Frame::axis_aligned(Vec3(-2, -0.5, -0.5), Vec3(2, 0.5, 0.5));
+TEST_CASE("skin: twists and moderate bends are certified valid on the part; a bend alone is undecided",
+          "[kernel][skin][certificate]") {
+  const Frame box = Frame::axis_aligned(Vec3(-3, -0.5, -0.5), Vec3(3, 0.5, 0.5));
   for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
     const SkinStage twist = elbow(m, 90.0, Vec3::UnitX(), 1.0);
     CHECK(twist.certify_within(box).verdict == Verdict::Valid);
-    const SkinStage bend = elbow(m, 60.0, Vec3::UnitZ(), 1.0);
-    CHECK(bend.needs_solid());
-    CHECK(bend.certify().verdict == Verdict::Undecided);
-    CHECK(bend.certify_within(box).jacobian_positive);
+    CHECK(twist.certify_within(box).rule.find("skin_plane_preserving") != std::string::npos);
+    for (double degrees : {30.0, 60.0, 90.0}) {
+      const SkinStage bend = elbow(m, degrees, Vec3::UnitZ(), 1.0);
+      CHECK(bend.needs_solid());
+      CHECK(bend.certify().verdict == Verdict::Undecided);
+      const ffd::kernel::ValidityReport r = bend.certify_within(box);
+      INFO("method " << to_string(m) << " degrees " << degrees << " rule " << r.rule << ": " << r.detail);
+      CHECK(r.verdict == Verdict::Valid);
+      CHECK(r.rule.find("skin_slice_roots") != std::string::npos);
+    }
   }
+  // LBS at 150° over the band |x| <= 1 collapses the joint: det J = 0.067 - 0.5 y at its middle, a fold at y = 0.5.
+  CHECK(elbow(SkinMethod::Linear, 150.0, Vec3::UnitZ(), 1.0).certify_within(box).verdict == Verdict::Fold);
+  // A bend past a half turn whose forearm comes back through the upper arm is never valid.
+  const Frame long_box = Frame::axis_aligned(Vec3(-3, -0.2, -0.2), Vec3(3, 0.2, 0.2));
+  CHECK(elbow(SkinMethod::DualQuaternion, 200.0, Vec3::UnitZ(), 0.5).certify_within(long_box).verdict != Verdict::Valid);
   // DQS folds at a sharp bend with a narrow band (det J = 1 - φ'(w) y / (2h) for this elbow).
   const SkinStage sharp = elbow(SkinMethod::DualQuaternion, 150.0, Vec3::UnitZ(), 0.1);
   CHECK(sharp.certify_within(box).verdict == Verdict::Fold);
