@@ -3,5 +3,6 @@
 ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_certify.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_procedural.cpp
+                                        ${CMAKE_CURRENT_LIST_DIR}/bench_skin.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_edit.cpp
                   LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)
