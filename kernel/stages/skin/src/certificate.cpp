@@ -345,6 +345,16 @@ ValidityReport SkinStage::certify_within(const Frame& box, const CertifyOptions&
     }
     if (fold) break;
     if (piece_lb > 0.0) {
+      // DQS: det J = g / n⁶ >= min g / max n⁶, and n² = |b_r|² is convex in w (monotone in z): largest at an end.
+      if (method_ == SkinMethod::DualQuaternion) {
+        double n6 = 0.0;
+        for (const double z : {p.z1, p.z2}) {
+          const double w = profile_.value(z);
+          const double n2 = ((1.0 - w) * q_[0].r + w * q_[1].r).squaredNorm();
+          n6 = std::max(n6, n2 * n2 * n2);
+        }
+        piece_lb /= std::min(1.0, n6) * (1.0 + 1e-12);
+      }
       det_lb = std::min(det_lb, piece_lb);
       continue;
     }

@@ -102,8 +102,9 @@ class SkinStage final : public Stage {
   ValidityReport certify(const CertifyOptions& options = {}) const override;
   /// The certificate for inputs in `box` (certificate.cpp): Fold with a point of the box where det J <= 0; Valid when
   /// det J > 0 is proven on box ∩ band (Bernstein bounds, rule "skin_bernstein_det") and injectivity is shown (the
-  /// box meets one rigid part only, every plane z = const is mapped into itself, or the Jacobian stays near one
-  /// affine map); Undecided otherwise, saying which step failed. Never Valid where det J <= 0.
+  /// box meets one rigid part only; every plane z = const is mapped into itself, "skin_plane_preserving"; or det J > 0
+  /// wherever preimages of the box's image can lie, "skin_slice_roots"); Undecided otherwise, saying which step
+  /// failed. Never Valid where det J <= 0.
   ValidityReport certify_within(const Frame& box, const CertifyOptions& options = {}) const override;
   bool needs_solid() const override { return !rigid_; }
   bool is_global() const override { return false; }
