@@ -10,10 +10,11 @@ StageCodec taper_codec();
 StageCodec bend_codec();
 StageCodec stretch_codec();
 StageCodec blend_codec();
+StageCodec skin_codec();
 
 const std::vector<StageCodec>& stage_codecs() {
   static const std::vector<StageCodec> codecs{
-      bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(), blend_codec(),
+      bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(), blend_codec(), skin_codec(),
   };
   return codecs;
 }
