@@ -71,6 +71,7 @@ fi
 # The fuzz runs' own sanitizer options (not inherited: the suppressions are those of the fuzz build).
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$root/fuzz/ubsan.supp
+export LSAN_OPTIONS=suppressions=$root/fuzz/lsan.supp:print_suppressions=0
 # One target: fuzz it, then write its summary line to $build/fuzz-logs/<target>.summary; returns 1 on a finding.
 run_target() {
   local t=$1 kind seeds corpus artifacts before log rc runs cov cpu after found status
