@@ -68,6 +68,12 @@ if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
   # Line tables only (after RelWithDebInfo's -g, so they win): sanitizer reports still name file and line, and
   # the evaluation core compiles about a third faster (CI builds three instrumented trees).
   add_compile_options($<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
+  # -O1 (after RelWithDebInfo's -O2, so it wins), the sanitizers' usual level: the instrumented trees compile about a
+  # third faster, which CI needs (three of them in 45 minutes); files that ask for -O3 (the evaluation core, the mass
+  # loops) keep it.
+  add_compile_options(-O1)
+  # Tests that bound a case's time (a Release property) scale the bound in these builds.
+  add_compile_definitions(FFD_INSTRUMENTED_BUILD=1)
 endif()
 # -Wno-maybe-uninitialized: GCC 12 false positives inside avx512fintrin.h when Eigen is built with AVX-512.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

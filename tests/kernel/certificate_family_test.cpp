@@ -36,7 +36,12 @@ using ffd::test::Rng;
 
 // Each case of the family must be decided within this (the bound on 2 cores; the cases take
 // milliseconds, so a loaded machine still passes).
+// The instrumented builds (sanitizers at -O1) are about ten times slower: the bound is a Release property.
+#ifdef FFD_INSTRUMENTED_BUILD
+constexpr double kCaseSeconds = 10.0;
+#else
 constexpr double kCaseSeconds = 1.0;
+#endif
 // A witness: two points at least this far apart (relative to the diameter) whose reference images agree to
 // kWitnessImageRel of the diameter (the certificate's own 1e-11 target, with margin for the reference's
 // different rounding).
