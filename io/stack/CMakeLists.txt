@@ -1,6 +1,7 @@
 add_library(ffd_io_stack STATIC
   src/file.cpp
   src/codecs.cpp
+  src/lattice_fields.cpp
   src/bernstein_codec.cpp
   src/axial_fields.cpp
   src/twist_codec.cpp

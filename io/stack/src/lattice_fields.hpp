@@ -1,0 +1,42 @@
+// The fields the lattice stages of a stack file share (docs/stack-format.md "bernstein", "blend",
+// "shape_by_example"): the frame (`origin`, `axes`), the `degree`, and control nets given as `control_points` or
+// `displacements`, read with messages naming the field and its line, and written alike. A codec's own fields are its
+// own (src/<type>_codec.cpp).
+#pragma once
+
+#include "codec.hpp"
+
+#include "ffd/kernel/stages/bernstein/lattice.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ffd::io::detail {
+
+/// `origin` and `axes` of the stage object at `path`; a degenerate frame is refused with the two quantities
+/// kernel::Frame compares.
+kernel::Frame read_frame(const json& stage, const std::string& path, const StackFields& fields);
+
+/// `degree`: 3 integers in 1..kernel::kMaxDegree.
+kernel::Degree read_degree(const json& stage, const std::string& path, const StackFields& fields);
+
+/// An array of (l+1)(m+1)(n+1) [x, y, z] triples at `path`, in the lattice index order.
+std::vector<kernel::Vec3> read_net(const json& v, const std::string& path, const kernel::Degree& degree,
+                                   const StackFields& fields);
+
+/// Exactly one of `control_points` or `displacements` of the object at `path`, as absolute control points (a
+/// displacement is added to the rest position of its point). `what` names the net in the refusal when both or
+/// neither are given (" (the base lattice)", or empty). Sets `*net_json` to the array read, for later messages.
+std::vector<kernel::Vec3> read_control_net(const json& object, const std::string& path, const kernel::Frame& frame,
+                                           const kernel::Degree& degree, const StackFields& fields,
+                                           const std::string& what, const json** net_json = nullptr);
+
+/// The frame and degree lines of a written stage: "      \"origin\": ...,\n      \"axes\": [...],\n
+/// \"degree\": [...],\n".
+void append_frame_and_degree(std::string& out, const kernel::Frame& frame, const kernel::Degree& degree);
+
+/// A net as a JSON array with one triple per line, each line starting with `indent`; the closing bracket is indented
+/// two spaces less.
+void append_net(std::string& out, const std::vector<kernel::Vec3>& net, const char* indent);
+
+}  // namespace ffd::io::detail
