@@ -5,7 +5,7 @@
 #   src/                  their code; src/bernstein/eval.cpp is the one evaluation core (docs/simd.md)
 #   stages/<type>/        one folder per stage type, compiled into this library (stages/bernstein: the lattice;
 #                         twist, taper, bend, stretch: the procedural stages; blend: lattice blend shapes;
-#                         skin: two blended bones)
+#                         skin: two blended bones; shape_by_example: example lattices blended by cardinal bases)
 add_library(ffd_kernel STATIC
   src/types.cpp
   src/stage.cpp
@@ -34,3 +34,4 @@ add_subdirectory(stages/bend)
 add_subdirectory(stages/stretch)
 add_subdirectory(stages/blend)
 add_subdirectory(stages/skin)
+add_subdirectory(stages/shape_by_example)

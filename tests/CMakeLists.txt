@@ -32,6 +32,7 @@ ffd_add_test(ffd_test_kernel
           kernel/certificate_family_test.cpp kernel/inverse_test.cpp kernel/stack_test.cpp
           kernel/edge_cases_test.cpp kernel/simd_test.cpp kernel/stage_test.cpp kernel/procedural_test.cpp
           kernel/edit_test.cpp kernel/blend_test.cpp kernel/skin_test.cpp
+          kernel/shape_by_example_test.cpp
   LIBS ffd_kernel)
 
 # The readers and writers that need no CGAL or OpenVDB (run under the sanitizers in CI).

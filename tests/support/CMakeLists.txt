@@ -2,6 +2,7 @@
 # meshes with known volumes and moments. Shared by the tests and the benchmarks; never linked into the program.
 add_library(ffd_test_support STATIC
   reference_ffd.cpp
+  reference_cardinal.cpp
   random_lattice.cpp
   bent_lattices.cpp
   mesh_shapes.cpp
