@@ -50,46 +50,12 @@ std::unique_ptr<kernel::Stage> read(const json& stage, const std::string& path, 
     shapes.push_back(std::move(bs));
   }
 
-  const std::string weights_path = child_path(path, "weights");
-  const json& weights_json = fields.require(stage, path, "weights", " (one weight per shape)");
-  if (!weights_json.is_array()) {
-    fields.fail(weights_json, weights_path + " must be an array of numbers, not " + type_name(weights_json));
-  }
-  if (weights_json.size() != shapes.size()) {
-    fields.fail(weights_json, weights_path + " has " + std::to_string(weights_json.size()) + " entries, expected " +
-                                  std::to_string(shapes.size()) + " (one per shape)");
-  }
-  std::vector<double> weights(shapes.size());
-  for (std::size_t k = 0; k < shapes.size(); ++k) weights[k] = fields.number(weights_json[k], child_path(weights_path, k));
+  std::vector<double> weights = read_numbers(fields.require(stage, path, "weights", " (one weight per shape)"),
+                                             child_path(path, "weights"), shapes.size(), "shape", fields);
 
   std::optional<std::vector<kernel::WeightInterval>> box;
   if (stage.contains("weight_box")) {
-    const std::string box_path = child_path(path, "weight_box");
-    const json& box_json = stage.at("weight_box");
-    if (!box_json.is_array()) {
-      fields.fail(box_json, box_path + " must be an array of [lo, hi] intervals, not " + type_name(box_json));
-    }
-    if (box_json.size() != shapes.size()) {
-      fields.fail(box_json, box_path + " has " + std::to_string(box_json.size()) + " entries, expected " +
-                                std::to_string(shapes.size()) + " (one [lo, hi] per shape)");
-    }
-    box.emplace(shapes.size());
-    for (std::size_t k = 0; k < shapes.size(); ++k) {
-      const json& iv = box_json[k];
-      const std::string iv_path = child_path(box_path, k);
-      if (!iv.is_array() || iv.size() != 2) {
-        fields.fail(iv, iv_path + " must be an interval [lo, hi] of 2 numbers, not " +
-                            (iv.is_array() ? "an array of " + std::to_string(iv.size()) : type_name(iv)));
-      }
-      const double lo = fields.number(iv[0], child_path(iv_path, 0));
-      const double hi = fields.number(iv[1], child_path(iv_path, 1));
-      if (lo > hi) {
-        std::ostringstream msg;
-        msg << iv_path << " has lo " << lo << " > hi " << hi << " (an interval [lo, hi] needs lo <= hi)";
-        fields.fail(iv, msg.str());
-      }
-      (*box)[k] = {lo, hi};
-    }
+    box = read_intervals(stage.at("weight_box"), child_path(path, "weight_box"), shapes.size(), "shape", fields);
   }
 
   try {
@@ -125,23 +91,11 @@ std::string write(const kernel::Stage& stage) {
     out += "}";
   }
   out += shapes.empty() ? "]" : "\n      ]";
-  out += ",\n      \"weights\": [";
-  for (std::size_t k = 0; k < blend->weights().size(); ++k) {
-    if (k > 0) out += ", ";
-    append_number(out, blend->weights()[k]);
-  }
-  out += "]";
+  out += ",\n      \"weights\": ";
+  append_numbers(out, blend->weights());
   if (blend->weight_box()) {
-    out += ",\n      \"weight_box\": [";
-    for (std::size_t k = 0; k < blend->weight_box()->size(); ++k) {
-      if (k > 0) out += ", ";
-      out += "[";
-      append_number(out, (*blend->weight_box())[k].lo);
-      out += ", ";
-      append_number(out, (*blend->weight_box())[k].hi);
-      out += "]";
-    }
-    out += "]";
+    out += ",\n      \"weight_box\": ";
+    append_intervals(out, *blend->weight_box());
   }
   out += "\n    }";
   return out;

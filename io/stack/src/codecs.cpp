@@ -11,10 +11,12 @@ StageCodec bend_codec();
 StageCodec stretch_codec();
 StageCodec blend_codec();
 StageCodec skin_codec();
+StageCodec shape_by_example_codec();
 
 const std::vector<StageCodec>& stage_codecs() {
   static const std::vector<StageCodec> codecs{
       bernstein_codec(), twist_codec(), taper_codec(), bend_codec(), stretch_codec(), blend_codec(), skin_codec(),
+      shape_by_example_codec(),
   };
   return codecs;
 }

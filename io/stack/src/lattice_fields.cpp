@@ -99,6 +99,67 @@ std::vector<Vec3> read_control_net(const json& object, const std::string& path, 
   return net;
 }
 
+std::vector<double> read_numbers(const json& v, const std::string& path, std::size_t count, const char* per,
+                                 const StackFields& fields) {
+  if (!v.is_array()) fields.fail(v, path + " must be an array of numbers, not " + type_name(v));
+  if (v.size() != count) {
+    fields.fail(v, path + " has " + std::to_string(v.size()) + " entries, expected " + std::to_string(count) +
+                       " (one per " + per + ")");
+  }
+  std::vector<double> out(count);
+  for (std::size_t k = 0; k < count; ++k) out[k] = fields.number(v[k], child_path(path, k));
+  return out;
+}
+
+std::vector<kernel::WeightInterval> read_intervals(const json& v, const std::string& path, std::size_t count,
+                                                   const char* per, const StackFields& fields) {
+  if (!v.is_array()) fields.fail(v, path + " must be an array of [lo, hi] intervals, not " + type_name(v));
+  if (v.size() != count) {
+    fields.fail(v, path + " has " + std::to_string(v.size()) + " entries, expected " + std::to_string(count) +
+                       " (one [lo, hi] per " + per + ")");
+  }
+  std::vector<kernel::WeightInterval> box(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const json& iv = v[k];
+    const std::string iv_path = child_path(path, k);
+    if (!iv.is_array() || iv.size() != 2) {
+      fields.fail(iv, iv_path + " must be an interval [lo, hi] of 2 numbers, not " +
+                          (iv.is_array() ? "an array of " + std::to_string(iv.size()) : type_name(iv)));
+    }
+    const double lo = fields.number(iv[0], child_path(iv_path, 0));
+    const double hi = fields.number(iv[1], child_path(iv_path, 1));
+    if (lo > hi) {
+      std::ostringstream msg;
+      msg << iv_path << " has lo " << lo << " > hi " << hi << " (an interval [lo, hi] needs lo <= hi)";
+      fields.fail(iv, msg.str());
+    }
+    box[k] = {lo, hi};
+  }
+  return box;
+}
+
+void append_intervals(std::string& out, const std::vector<kernel::WeightInterval>& box) {
+  out += "[";
+  for (std::size_t k = 0; k < box.size(); ++k) {
+    if (k > 0) out += ", ";
+    out += "[";
+    append_number(out, box[k].lo);
+    out += ", ";
+    append_number(out, box[k].hi);
+    out += "]";
+  }
+  out += "]";
+}
+
+void append_numbers(std::string& out, const std::vector<double>& values) {
+  out += "[";
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (k > 0) out += ", ";
+    append_number(out, values[k]);
+  }
+  out += "]";
+}
+
 void append_frame_and_degree(std::string& out, const kernel::Frame& frame, const Degree& d) {
   out += "      \"origin\": ";
   append_vec3(out, frame.origin());

@@ -7,6 +7,7 @@
 #include "codec.hpp"
 
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stages/blend/blend.hpp"
 
 #include <string>
 #include <vector>
@@ -30,6 +31,19 @@ std::vector<kernel::Vec3> read_net(const json& v, const std::string& path, const
 std::vector<kernel::Vec3> read_control_net(const json& object, const std::string& path, const kernel::Frame& frame,
                                            const kernel::Degree& degree, const StackFields& fields,
                                            const std::string& what, const json** net_json = nullptr);
+
+/// An array of `count` finite numbers at `path`; `per` says what each is for in the count message ("shape").
+std::vector<double> read_numbers(const json& v, const std::string& path, std::size_t count, const char* per,
+                                 const StackFields& fields);
+
+/// An array of `count` intervals [lo, hi] (lo <= hi, finite) at `path`; `per` says what each is for in the count
+/// message ("shape", "parameter").
+std::vector<kernel::WeightInterval> read_intervals(const json& v, const std::string& path, std::size_t count,
+                                                   const char* per, const StackFields& fields);
+/// "[[lo, hi], ...]".
+void append_intervals(std::string& out, const std::vector<kernel::WeightInterval>& box);
+/// "[a, b, ...]".
+void append_numbers(std::string& out, const std::vector<double>& values);
 
 /// The frame and degree lines of a written stage: "      \"origin\": ...,\n      \"axes\": [...],\n
 /// \"degree\": [...],\n".
