@@ -38,7 +38,7 @@ ffd_add_test(ffd_test_kernel
 # The readers and writers that need no CGAL or OpenVDB (run under the sanitizers in CI).
 ffd_add_test(ffd_test_io
   SOURCES io/json/positioned_test.cpp io/stack/file_test.cpp io/stack/procedural_test.cpp io/stack/blend_test.cpp
-          io/stack/skin_test.cpp io/text/points_test.cpp
+          io/stack/skin_test.cpp io/stack/shape_by_example_test.cpp io/text/points_test.cpp
   LIBS ffd_io_json ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
 
 # Mesh solids and mesh files; the mesh commands end to end.

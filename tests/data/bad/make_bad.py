@@ -523,6 +523,66 @@ def blend_cases():
     s["shapes"][0]["displacements"][13] = [0, 0, 6]
     case("stack_blend_box_fold.json", stack_text([s]), "check {file}",
          ["not certified valid", "stage 0: fold at (", "blend_weight_box"], code=3, stdout=True, category="stackresult")
+def sbe(**extra):
+    """A valid shape_by_example stage (docs/stack-format.md "shape_by_example"): a degree (1,1,1) unit box, examples at
+    bend 0 (rest) and 90 (the top face sheared by 0.2), fields replaced or added by extra."""
+    rest = [[0, 0, 0] for _ in range(8)]
+    sheared = [[0.2, 0, 0] if k % 2 == 1 else [0, 0, 0] for k in range(8)]
+    s = {"type": "shape_by_example", "name": "elbow_fix", "origin": [0, 0, 0], "axes": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+         "degree": [1, 1, 1], "parameters": ["bend"],
+         "examples": [{"at": [0.0], "displacements": rest}, {"at": [90.0], "displacements": sheared}],
+         "at": [45.0]}
+    s.update(extra)
+    return s
+
+
+def sbe_cases():
+    """Malformed shape_by_example stages: each refusal names the field and its line; a parameter box that folds
+    exits 3."""
+    s = sbe()
+    s["examples"][1]["origin"] = [0, 0, 0.5]
+    s["examples"][1]["axes"] = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    s["examples"][1]["degree"] = [1, 1, 1]
+    t = stack_text([s])
+    case("stack_sbe_frame_differs.json", t, "check {file}",
+         ["stages[0].examples[1].origin differs from the stage's origin", line_after(t, '"examples"', '"origin"')],
+         category="stack")
+    s = sbe()
+    s["examples"][1]["at"] = [0.0]
+    t = stack_text([s])
+    case("stack_sbe_same_point.json", t, "check {file}",
+         ["example 0 and example 1 are at the same point", "radial basis system would be singular",
+          line_of(t, '"examples"')], category="stack")
+    t = stack_text([sbe(pseudo_examples=[{"at": [45.0], "weights": [0.5, 0.6]}])])
+    case("stack_sbe_pseudo_sum.json", t, "check {file}",
+         ["pseudo-example 0's weights sum to 1.1", line_of(t, '"pseudo_examples"')], category="stack")
+    t = stack_text([sbe(pseudo_examples=[{"at": [45.0], "weights": [1.0]}])])
+    case("stack_sbe_pseudo_count.json", t, "check {file}",
+         ["stages[0].pseudo_examples[0].weights has 1 entries, expected 2 (one per example)",
+          line_of(t, '"weights"')], category="stack")
+    t = stack_text([sbe(at=[45.0, 1.0])])
+    case("stack_sbe_at_count.json", t, "check {file}",
+         ["stages[0].at has 2 entries, expected 1 (one per parameter)", ":%d: " % (t[: t.rindex('"at"')].count("\n") + 1)],
+         category="stack")
+    t = stack_text([sbe(parameters=["bend", "bend"], at=[1, 2])])
+    case("stack_sbe_parameter_repeated.json", t, "check {file}",
+         ["stages[0].parameters[1] repeats the name \"bend\""], category="stack")
+    s = sbe()
+    s["examples"][1]["displacements"] = s["examples"][1]["displacements"][:7]
+    t = stack_text([s])
+    case("stack_sbe_net_count.json", t, "check {file}",
+         ["stages[0].examples[1].displacements has 7 entries, expected 8 for degree [1,1,1]"], category="stack")
+    t = stack_text([sbe(parameter_box=[[90, 0]])])
+    case("stack_sbe_box_reversed.json", t, "check {file}",
+         ["stages[0].parameter_box[0] has lo 90 > hi 0"], category="stack")
+    # Well-formed but not valid: the second example pushes the x = 1 face back past the x = 0 face, and the box
+    # reaches it.
+    s = sbe(parameter_box=[[0, 90]], at=[10.0])
+    s["examples"][1]["displacements"] = [[-2, 0, 0] if k >= 4 else [0, 0, 0] for k in range(8)]
+    case("stack_sbe_box_fold.json", stack_text([s]), "check {file}",
+         ["not certified valid", "stage 0 (\"elbow_fix\"): fold at (", "parameter_box"], code=3, stdout=True, category="stackresult")
+
+
 def skin(method="linear", bones=None, **weights):
     """A valid skin stage (docs/stack-format.md "skin"): the format page's elbow, weight fields replaced by weights."""
     if bones is None:
@@ -854,6 +914,7 @@ def main():
     stack_cases()
     procedural_cases()
     blend_cases()
+    sbe_cases()
     skin_cases()
     points_cases()
     implicit_cases()

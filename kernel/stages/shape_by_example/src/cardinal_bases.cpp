@@ -79,7 +79,8 @@ CardinalBases::CardinalBases(std::vector<std::vector<double>> examples, std::vec
       if (d <= 1e-12 * std::max(extent, 1e-300)) {
         throw InvalidArgument("shape_by_example: " + centre_name(std::min(j, k), num_examples_) + " and " +
                               centre_name(std::max(j, k), num_examples_) +
-                              " are at the same point of the parameter space (each needs its own)");
+                              " are at the same point of the parameter space, so the radial basis system would be "
+                              "singular (each example and pseudo-example needs its own point)");
       }
       radius_[j] = std::min(radius_[j], 2.0 * d);
     }
