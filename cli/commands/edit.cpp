@@ -215,6 +215,7 @@ struct PreserveArgs {
   std::string grid;
   double target = 0.0;
   bool target_given = false;
+  int passes = 12;
 };
 
 void run_preserve(const PreserveArgs& a) {
@@ -226,8 +227,10 @@ void run_preserve(const PreserveArgs& a) {
   const auto solid = load_solid_file(a.solid, false, a.grid);
   const solids::TriangleMesh& mesh = mesh_of(*solid, a.solid, "SOLID");
   const solids::MeshVolume volume(mesh);
+  kernel::EditOptions options = edit_options(a.common);
+  options.max_volume_passes = a.passes;
   const kernel::EditResult r = kernel::preserve_volume(
-      stack, stage, volume, a.target_given ? std::optional<double>(a.target) : std::nullopt, edit_options(a.common));
+      stack, stage, volume, a.target_given ? std::optional<double>(a.target) : std::nullopt, options);
   EditOutcome out;
   out.command = "preserve-volume";
   out.stack_path = a.common.stack;
@@ -491,6 +494,10 @@ void add_commands(CLI::App& app) {
     cmd->add_option("SOLID", args->solid, "Mesh solid (.stl .off .obj .ply .3mf .amf)")->required();
     cmd->add_option("--target", args->target, "Volume to reach (default: the undeformed solid's)")
         ->each([args](const std::string&) { args->target_given = true; });
+    cmd->add_option("--passes", args->passes,
+                    "Most axis passes (default 12; one is exact when the later stages keep volume, more converge "
+                    "when they do not, e.g. a skin stage after the lattice)")
+        ->check(CLI::Range(1, 100));
     add_common(cmd, args->common);
     add_grid_option(cmd, args->grid);
     cmd->callback([args] { run_preserve(*args); });
