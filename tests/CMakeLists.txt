@@ -49,7 +49,7 @@ ffd_add_test(ffd_test_mesh
           solids/mesh/warp_test.cpp solids/mesh/warp_local_test.cpp solids/mesh/edge_cases_test.cpp
           solids/mesh/triangulate_test.cpp io/mesh/read_test.cpp io/mesh/sniff_test.cpp io/mesh/read_amf_test.cpp
           io/mesh/fuzz_regressions_test.cpp
-          cli/mesh_test.cpp cli/edit_test.cpp cli/report_schema_test.cpp cli/words_test.cpp
+          cli/mesh_test.cpp cli/edit_test.cpp cli/report_schema_test.cpp cli/words_test.cpp cli/elbow_fix_test.cpp
   LIBS ffd_io ffd_solids nlohmann_json::nlohmann_json)
 
 # Implicit and level-set solids and files, progress, the demo.

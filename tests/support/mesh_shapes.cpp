@@ -9,38 +9,40 @@ namespace ffd::solids {
 
 using kernel::Vec3;
 
-TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, int n) {
-  if (n < 1) throw kernel::InvalidArgument("box_mesh: n must be >= 1");
+TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, int n) { return box_mesh(lo, hi, std::array<int, 3>{n, n, n}); }
+
+TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, const std::array<int, 3>& n) {
+  if (n[0] < 1 || n[1] < 1 || n[2] < 1) throw kernel::InvalidArgument("box_mesh: n must be >= 1");
   if (!((hi.array() > lo.array()).all())) throw kernel::InvalidArgument("box_mesh: empty box");
   TriangleMesh m;
-  // Shared vertices on the box surface: index by integer grid coordinates (i, j, k) in [0, n]^3.
+  // Shared vertices on the box surface: index by integer grid coordinates (i, j, k) in [0, n_x] x [0, n_y] x [0, n_z].
   std::map<std::array<int, 3>, std::uint32_t> ids;
   auto vid = [&](int i, int j, int k) {
     const std::array<int, 3> key{i, j, k};
     auto it = ids.find(key);
     if (it != ids.end()) return it->second;
-    const Vec3 p(lo.x() + (hi.x() - lo.x()) * i / n, lo.y() + (hi.y() - lo.y()) * j / n, lo.z() + (hi.z() - lo.z()) * k / n);
+    Vec3 q(lo.x() + (hi.x() - lo.x()) * i / n[0], lo.y() + (hi.y() - lo.y()) * j / n[1],
+           lo.z() + (hi.z() - lo.z()) * k / n[2]);
     // Exact ends: the last grid line is hi, not lo + (hi - lo) * n / n rounded.
-    Vec3 q = p;
-    if (i == n) q.x() = hi.x();
-    if (j == n) q.y() = hi.y();
-    if (k == n) q.z() = hi.z();
+    if (i == n[0]) q.x() = hi.x();
+    if (j == n[1]) q.y() = hi.y();
+    if (k == n[2]) q.z() = hi.z();
     const auto id = static_cast<std::uint32_t>(m.vertices.size());
     m.vertices.push_back(q);
     ids.emplace(key, id);
     return id;
   };
-  // For each face: axis a fixed at 0 or n; (u, v) the other two axes with (u, v, a) right-handed for the
+  // For each face: axis a fixed at 0 or n_a; (u, v) the other two axes with (u, v, a) right-handed for the
   // outward normal +a at the high face.
   for (int a = 0; a < 3; ++a) {
     const int u = (a + 1) % 3, v = (a + 2) % 3;
     for (int side = 0; side < 2; ++side) {
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n[u]; ++i) {
+        for (int j = 0; j < n[v]; ++j) {
           std::array<int, 3> c[4];
           const int ij[4][2] = {{i, j}, {i + 1, j}, {i + 1, j + 1}, {i, j + 1}};
           for (int q = 0; q < 4; ++q) {
-            c[q][a] = side * n;
+            c[q][a] = side * n[a];
             c[q][u] = ij[q][0];
             c[q][v] = ij[q][1];
           }

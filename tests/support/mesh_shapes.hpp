@@ -5,11 +5,15 @@
 
 #include "ffd/solids/core/triangle_mesh.hpp"
 
+#include <array>
+
 namespace ffd::solids {
 
 /// Axis-aligned box [lo, hi] with each face split into n×n squares of 2 triangles (12 n^2 triangles).
 /// Throws kernel::InvalidArgument when n < 1 or the box is empty.
 TriangleMesh box_mesh(const kernel::Vec3& lo, const kernel::Vec3& hi, int n = 1);
+/// The same with n[a] squares along axis a (each face n[u] x n[v] squares).
+TriangleMesh box_mesh(const kernel::Vec3& lo, const kernel::Vec3& hi, const std::array<int, 3>& n);
 
 /// Sphere by subdividing an icosahedron `levels` times (20 * 4^levels triangles), vertices on the sphere.
 TriangleMesh sphere_mesh(const kernel::Vec3& center, double radius, int levels);
