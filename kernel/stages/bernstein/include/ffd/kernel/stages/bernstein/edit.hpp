@@ -81,7 +81,7 @@ struct DragPair {
   Vec3 from;
   Vec3 to;
   /// How messages name the pair ("pairs.txt:3"); empty: "pair N", N from 1.
-  std::string label;
+  std::string label = {};
 };
 
 /// The volume of a solid after a stack, and its gradient with respect to one lattice stage's control points. The
