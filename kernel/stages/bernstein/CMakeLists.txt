@@ -1,6 +1,7 @@
 # The Bernstein lattice stage (Sederberg & Parry 1986): map, Jacobian, batches, inverse, validity certificate.
 target_sources(ffd_kernel PRIVATE
   src/lattice.cpp
+  src/posed.cpp
   src/det_polynomial.cpp
   src/edit.cpp
   src/path_certificate.cpp

@@ -98,14 +98,13 @@ std::string weights_string(const std::vector<double>& w) {
 
 BlendStage::BlendStage(BernsteinLattice base, std::vector<BlendShape> shapes, std::vector<double> weights,
                        std::optional<std::vector<WeightInterval>> weight_box, std::string name)
-    : base_(std::move(base)),
+    : PosedLatticeStage(BernsteinStage((detail::check_blend_shapes(base, shapes), detail::check_weights(weights, shapes.size()),
+                                        pose(base, shapes, weights)),
+                                       std::move(name))),
+      base_(std::move(base)),
       shapes_(std::move(shapes)),
       weights_(std::move(weights)),
-      weight_box_(std::move(weight_box)),
-      name_(std::move(name)),
-      posed_((detail::check_blend_shapes(base_, shapes_), detail::check_weights(weights_, shapes_.size()),
-              pose(base_, shapes_, weights_)),
-             name_) {
+      weight_box_(std::move(weight_box)) {
   if (weight_box_) detail::check_weight_box(*weight_box_, shapes_.size());
   local_all_ = local_for_all(base_, shapes_);
 }
@@ -116,65 +115,30 @@ BernsteinLattice BlendStage::lattice_at(const std::vector<double>& w) const {
 }
 
 void BlendStage::set_weights(std::vector<double> w) {
-  posed_.set_lattice(lattice_at(w));
+  set_posed(lattice_at(w));
   weights_ = std::move(w);
 }
 
 ValidityReport BlendStage::certify(const CertifyOptions& options) const {
+  const std::string pose = "the lattice at weights " + weights_string(weights_);
   if (!weight_box_) {
-    ValidityReport rep = posed_.certify(options);
-    rep.detail = "the lattice at weights " + weights_string(weights_) + (rep.detail.empty() ? "" : ": " + rep.detail);
+    ValidityReport rep = posed().certify(options);
+    rep.detail = pose + (rep.detail.empty() ? "" : ": " + rep.detail);
     return rep;
   }
   // Half of the progress each: the posed lattice, then the weight box.
-  CertifyOptions first = options, second = options;
-  if (options.progress) {
-    first.progress = [&](double f) { return options.progress(0.5 * f); };
-    second.progress = [&](double f) { return options.progress(0.5 + 0.5 * f); };
-  }
-  ValidityReport rep = posed_.certify(first);
-  const WeightBoxCertificate box = certify_weight_box(base_, shapes_, *weight_box_, second);
-
-  std::ostringstream why;
-  why << "weight box: " << box.detail << "; the lattice at weights " << weights_string(weights_) << ": "
-      << to_string(rep.verdict) << (rep.detail.empty() ? "" : " (" + rep.detail + ")");
-  rep.boxes_examined += box.boxes_examined;
-  if (box.fold) {
-    rep.folds.insert(rep.folds.begin(), *box.fold);
-    rep.min_det_found = std::min(rep.min_det_found, box.fold->det);
-  }
-  const bool weights_inside = [&] {
-    for (std::size_t k = 0; k < weights_.size(); ++k)
-      if (weights_[k] < (*weight_box_)[k].lo || weights_[k] > (*weight_box_)[k].hi) return false;
-    return true;
-  }();
-  if (box.verdict == Verdict::Valid) {
-    // The box's bound covers the posed lattice when its weights lie in the box.
-    rep.min_det_lower_bound = weights_inside ? box.min_det_lower_bound
-                                             : std::min(box.min_det_lower_bound, rep.min_det_lower_bound);
-    if (local_all_) {
-      // Every pose is a local lattice: det J > 0 and the identity on the boundary make each one injective.
-      rep.rule = "blend_weight_box+rest_boundary";
-      why << "; every pose keeps a rest layer on every face, so every pose in the box is injective";
-      rep.verdict = worse(rep.verdict, Verdict::Valid);
-      rep.jacobian_positive = rep.jacobian_positive || weights_inside;
-      rep.injective = rep.injective || weights_inside;
-    } else {
-      rep.rule = "blend_weight_box+" + rep.rule;
-      why << "; the blend moves a boundary face, so injectivity is proven at the weights only (by the lattice "
-             "certificate), not for every pose in the box";
-      rep.verdict = worse(rep.verdict, Verdict::Undecided);
-      rep.injective = false;
-    }
-  } else {
-    rep.rule = "blend_weight_box";
-    rep.verdict = worse(rep.verdict, box.verdict);
-    rep.jacobian_positive = false;
-    rep.injective = false;
-    rep.min_det_lower_bound = -std::numeric_limits<double>::infinity();
-  }
-  rep.detail = why.str();
-  return rep;
+  ValidityReport rep = posed().certify(half_of(options, 0));
+  const WeightBoxCertificate box = certify_weight_box(base_, shapes_, *weight_box_, half_of(options, 1));
+  bool weights_inside = true;
+  for (std::size_t k = 0; k < weights_.size(); ++k)
+    if (weights_[k] < (*weight_box_)[k].lo || weights_[k] > (*weight_box_)[k].hi) weights_inside = false;
+  return combine_family_certificate(
+      std::move(rep), {box.verdict, box.min_det_lower_bound, box.fold, box.boxes_examined, box.detail}, weights_inside,
+      local_all_,
+      {"blend_weight_box", "weight box", pose,
+       "; every pose keeps a rest layer on every face, so every pose in the box is injective",
+       "; the blend moves a boundary face, so injectivity is proven at the weights only (by the lattice certificate), "
+       "not for every pose in the box"});
 }
 
 }  // namespace ffd::kernel

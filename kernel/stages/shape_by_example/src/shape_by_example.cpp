@@ -28,9 +28,8 @@ std::string box_string(const std::vector<WeightInterval>& box) {
   return out.str();
 }
 
-const std::vector<ShapeExample>& checked_examples(const Frame& frame, const Degree& degree,
-                                                  const std::vector<std::string>& parameters,
-                                                  const std::vector<ShapeExample>& examples) {
+void checked_examples(const Frame& frame, const Degree& degree, const std::vector<std::string>& parameters,
+                      const std::vector<ShapeExample>& examples) {
   if (parameters.empty()) throw InvalidArgument("shape_by_example: no parameters (name at least one, e.g. [\"bend\"])");
   std::set<std::string> seen;
   for (std::size_t d = 0; d < parameters.size(); ++d) {
@@ -59,7 +58,6 @@ const std::vector<ShapeExample>& checked_examples(const Frame& frame, const Degr
       }
   }
   (void)frame;
-  return examples;
 }
 
 std::vector<std::vector<double>> example_points(const std::vector<ShapeExample>& examples) {
@@ -100,42 +98,78 @@ void check_box(const std::vector<WeightInterval>& box, std::size_t dimension) {
 
 }  // namespace
 
+// Everything the stage holds, computed before the posed lattice it is (the base class) is built from it.
+struct ShapeByExampleStage::Parts {
+  std::vector<std::string> parameters;
+  std::vector<ShapeExample> examples;
+  std::vector<PseudoExample> pseudo;
+  std::vector<double> at;
+  std::optional<std::vector<WeightInterval>> parameter_box;
+  std::string name;
+  CardinalBases bases;
+  BernsteinLattice first;
+  std::vector<BlendShape> differences;
+  std::vector<double> weights;
+  bool local_all;
+};
+
 ShapeByExampleStage::ShapeByExampleStage(Frame frame, Degree degree, std::vector<std::string> parameters,
                                          std::vector<ShapeExample> examples, std::vector<PseudoExample> pseudo,
                                          std::vector<double> at, std::optional<std::vector<WeightInterval>> parameter_box,
                                          std::string name)
-    : parameters_(std::move(parameters)),
-      examples_(checked_examples(frame, degree, parameters_, examples)),
-      pseudo_(std::move(pseudo)),
-      at_(std::move(at)),
-      parameter_box_(std::move(parameter_box)),
-      name_(std::move(name)),
-      bases_(example_points(examples_), pseudo_),
-      first_(frame, degree, examples_[0].control_points),
-      differences_(differences_of(examples_)),
-      weights_(bases_.weights(at_)),
-      posed_(lattice_of_weights(weights_), name_) {
-  if (parameter_box_) check_box(*parameter_box_, parameters_.size());
-  std::array<int, 6> layers{1 << 20, 1 << 20, 1 << 20, 1 << 20, 1 << 20, 1 << 20};
-  for (const ShapeExample& e : examples_) {
-    const RestLayers r = BernsteinLattice(frame, degree, e.control_points).rest_layers();
-    for (int f = 0; f < 6; ++f) layers[f] = std::min(layers[f], r.layers[f]);
-  }
-  local_all_ = std::all_of(layers.begin(), layers.end(), [](int l) { return l >= 1; });
-}
+    : ShapeByExampleStage([&] {
+        checked_examples(frame, degree, parameters, examples);
+        if (parameter_box) check_box(*parameter_box, parameters.size());
+        CardinalBases bases(example_points(examples), pseudo);
+        std::vector<double> weights = bases.weights(at);
+        BernsteinLattice first(frame, degree, examples[0].control_points);
+        std::vector<BlendShape> differences = differences_of(examples);
+        std::array<int, 6> layers{1 << 20, 1 << 20, 1 << 20, 1 << 20, 1 << 20, 1 << 20};
+        for (const ShapeExample& e : examples) {
+          const RestLayers r = BernsteinLattice(frame, degree, e.control_points).rest_layers();
+          for (int f = 0; f < 6; ++f) layers[f] = std::min(layers[f], r.layers[f]);
+        }
+        const bool local_all = std::all_of(layers.begin(), layers.end(), [](int l) { return l >= 1; });
+        return Parts{std::move(parameters), std::move(examples), std::move(pseudo),     std::move(at),
+                     std::move(parameter_box), std::move(name), std::move(bases),      std::move(first),
+                     std::move(differences),  std::move(weights), local_all};
+      }()) {}
 
-BernsteinLattice ShapeByExampleStage::lattice_of_weights(const std::vector<double>& w) const {
-  if (w.size() != examples_.size()) {
+namespace {
+
+// P_0 + sum_{i>=1} w_i (P_i - P_0).
+BernsteinLattice blend_of(const BernsteinLattice& first, const std::vector<BlendShape>& differences,
+                          const std::vector<double>& w) {
+  if (w.size() != differences.size() + 1) {
     throw InvalidArgument("shape_by_example: " + std::to_string(w.size()) + " weights for " +
-                          std::to_string(examples_.size()) + " examples");
+                          std::to_string(differences.size() + 1) + " examples");
   }
-  std::vector<Vec3> points = first_.control_points();
+  std::vector<Vec3> points = first.control_points();
   for (std::size_t e = 1; e < w.size(); ++e) {
     if (w[e] == 0.0) continue;
-    const std::vector<Vec3>& d = differences_[e - 1].displacements;
+    const std::vector<Vec3>& d = differences[e - 1].displacements;
     for (std::size_t p = 0; p < points.size(); ++p) points[p] += w[e] * d[p];
   }
-  return BernsteinLattice(first_.frame(), first_.degree(), std::move(points));
+  return BernsteinLattice(first.frame(), first.degree(), std::move(points));
+}
+
+}  // namespace
+
+ShapeByExampleStage::ShapeByExampleStage(Parts parts)
+    : PosedLatticeStage(BernsteinStage(blend_of(parts.first, parts.differences, parts.weights), std::move(parts.name))),
+      parameters_(std::move(parts.parameters)),
+      examples_(std::move(parts.examples)),
+      pseudo_(std::move(parts.pseudo)),
+      at_(std::move(parts.at)),
+      parameter_box_(std::move(parts.parameter_box)),
+      bases_(std::move(parts.bases)),
+      first_(std::move(parts.first)),
+      differences_(std::move(parts.differences)),
+      local_all_(parts.local_all),
+      weights_(std::move(parts.weights)) {}
+
+BernsteinLattice ShapeByExampleStage::lattice_of_weights(const std::vector<double>& w) const {
+  return blend_of(first_, differences_, w);
 }
 
 BernsteinLattice ShapeByExampleStage::lattice_at(const std::vector<double>& p) const {
@@ -144,7 +178,7 @@ BernsteinLattice ShapeByExampleStage::lattice_at(const std::vector<double>& p) c
 
 void ShapeByExampleStage::set_at(std::vector<double> p) {
   std::vector<double> w = bases_.weights(p);
-  posed_.set_lattice(lattice_of_weights(w));
+  set_posed(lattice_of_weights(w));
   weights_ = std::move(w);
   at_ = std::move(p);
 }
@@ -257,55 +291,23 @@ ParameterBoxCertificate certify_parameter_box(const ShapeByExampleStage& stage, 
 ValidityReport ShapeByExampleStage::certify(const CertifyOptions& options) const {
   const std::string where = "the lattice at " + point_string(at_) + " (weights " + point_string(weights_) + ")";
   if (!parameter_box_) {
-    ValidityReport rep = posed_.certify(options);
+    ValidityReport rep = posed().certify(options);
     rep.detail = where + (rep.detail.empty() ? "" : ": " + rep.detail);
     return rep;
   }
-  CertifyOptions first = options, second = options;
-  if (options.progress) {
-    first.progress = [&](double f) { return options.progress(0.5 * f); };
-    second.progress = [&](double f) { return options.progress(0.5 + 0.5 * f); };
-  }
-  ValidityReport rep = posed_.certify(first);
-  const ParameterBoxCertificate box = certify_parameter_box(*this, *parameter_box_, second);
-
-  std::ostringstream why;
-  why << "parameter box: " << box.detail << "; " << where << ": " << to_string(rep.verdict)
-      << (rep.detail.empty() ? "" : " (" + rep.detail + ")");
-  rep.boxes_examined += box.boxes_examined;
-  if (box.fold) {
-    rep.folds.insert(rep.folds.begin(), *box.fold);
-    rep.min_det_found = std::min(rep.min_det_found, box.fold->det);
-  }
+  // Half of the progress each: the posed lattice, then the parameter box.
+  ValidityReport rep = posed().certify(half_of(options, 0));
+  const ParameterBoxCertificate box = certify_parameter_box(*this, *parameter_box_, half_of(options, 1));
   bool at_inside = true;
   for (std::size_t d = 0; d < at_.size(); ++d)
     if (at_[d] < (*parameter_box_)[d].lo || at_[d] > (*parameter_box_)[d].hi) at_inside = false;
-  if (box.verdict == Verdict::Valid) {
-    // The box's bound covers the posed lattice when `at` lies in the box.
-    rep.min_det_lower_bound =
-        at_inside ? box.min_det_lower_bound : std::min(box.min_det_lower_bound, rep.min_det_lower_bound);
-    if (local_all_) {
-      rep.rule = "parameter_box+rest_boundary";
-      why << "; every example keeps a rest layer on every face, so the lattice of every p in the box is injective";
-      rep.verdict = worse(rep.verdict, Verdict::Valid);
-      rep.jacobian_positive = rep.jacobian_positive || at_inside;
-      rep.injective = rep.injective || at_inside;
-    } else {
-      rep.rule = "parameter_box+" + rep.rule;
-      why << "; an example moves a boundary face, so injectivity is proven at `at` only (by the lattice certificate), "
-             "not for every p in the box";
-      rep.verdict = worse(rep.verdict, Verdict::Undecided);
-      rep.injective = false;
-    }
-  } else {
-    rep.rule = "parameter_box";
-    rep.verdict = worse(rep.verdict, box.verdict);
-    rep.jacobian_positive = false;
-    rep.injective = false;
-    rep.min_det_lower_bound = -std::numeric_limits<double>::infinity();
-  }
-  rep.detail = why.str();
-  return rep;
+  return combine_family_certificate(
+      std::move(rep), {box.verdict, box.min_det_lower_bound, box.fold, box.boxes_examined, box.detail}, at_inside,
+      local_all_,
+      {"parameter_box", "parameter box", where,
+       "; every example keeps a rest layer on every face, so the lattice of every p in the box is injective",
+       "; an example moves a boundary face, so injectivity is proven at `at` only (by the lattice certificate), not "
+       "for every p in the box"});
 }
 
 }  // namespace ffd::kernel

@@ -6,8 +6,8 @@
 //   P(w) = P_base + sum_k w_k dP_k,
 //
 // a Bernstein lattice for every w. The map, Jacobian, inverse, every preimage, the region, the Lipschitz bound and
-// the polynomial piece (so the exact mass path) are those of the lattice at the stage's weights: the stage holds a
-// BernsteinStage built from P(weights) and delegates to it.
+// the polynomial piece (so the exact mass path) are those of the lattice at the stage's weights: the stage is a
+// PosedLatticeStage (ffd/kernel/stages/bernstein/posed.hpp) of P(weights).
 //
 // What the blend adds is the certificate over a box of weights. Each column of the lattice Jacobian is affine in
 // w, so det J is a polynomial of total degree 3 in (w_1..w_K) and of degree (3l-1, 3m-1, 3n-1) in stu; its tensor
@@ -17,6 +17,7 @@
 
 #include "ffd/kernel/stage.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/posed.hpp"
 
 #include <limits>
 #include <memory>
@@ -73,7 +74,7 @@ WeightBoxCertificate certify_weight_box(const BernsteinLattice& base, const std:
 
 /// The lattice blend shapes as a stack stage. Immutable but for set_weights; const methods are thread-safe (they
 /// read the posed lattice only).
-class BlendStage final : public Stage {
+class BlendStage final : public PosedLatticeStage {
  public:
   /// Throws InvalidArgument when a shape's displacement count is not base.num_control_points(), a value is not
   /// finite, weights.size() != shapes.size(), or the weight box has the wrong length or an interval with lo > hi.
@@ -85,8 +86,6 @@ class BlendStage final : public Stage {
   const std::vector<BlendShape>& shapes() const { return shapes_; }
   const std::vector<double>& weights() const { return weights_; }
   const std::optional<std::vector<WeightInterval>>& weight_box() const { return weight_box_; }
-  /// The lattice stage at the current weights, P(weights): what map, inverse and mass use.
-  const BernsteinStage& posed() const { return posed_; }
   /// P(w) for any pose w (one weight per shape; InvalidArgument on a count mismatch or a non-finite weight).
   BernsteinLattice lattice_at(const std::vector<double>& w) const;
   /// Re-pose: P(w) is formed again (the weight box is kept). Same throws as lattice_at.
@@ -94,36 +93,14 @@ class BlendStage final : public Stage {
   /// True when the base and every shape keep a rest layer on every face, so P(w) is a local lattice for every w.
   bool local_for_every_pose() const { return local_all_; }
 
-  using Stage::inverse;
-  using Stage::map;
   std::string_view type() const override { return "blend"; }
-  const std::string& name() const override { return name_; }
-  Vec3 map(const Vec3& x) const override { return posed_.map(x); }
-  void map(const double* in, double* out, std::size_t n) const override { posed_.map(in, out, n); }
-  void map(const float* in, float* out, std::size_t n) const override { posed_.map(in, out, n); }
-  Mat3 jacobian(const Vec3& x) const override { return posed_.jacobian(x); }
-  void map_and_jacobian(const Vec3& x, Vec3& y, Mat3& J) const override { posed_.map_and_jacobian(x, y, J); }
-  InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const override {
-    return posed_.inverse(y, options);
-  }
-  void inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
-               const InverseOptions& options = {}) const override {
-    posed_.inverse(in, out, status, n, options);
-  }
-  std::vector<Vec3> all_preimages(const Vec3& y, const InverseOptions& options = {}) const override {
-    return posed_.all_preimages(y, options);
-  }
   /// The lattice certificate at `weights`; with a weight box also certify_weight_box, combined (worst verdict wins):
   /// rule "blend_weight_box". Valid over the box only when det J > 0 is proven on it and the blend is local for
   /// every pose (rest_boundary); a global blend is certified injective at `weights` only, so its verdict is then
   /// `undecided` (docs/certificates.md).
   ValidityReport certify(const CertifyOptions& options = {}) const override;
   /// Without a weight box: the posed lattice's. With one: true unless the blend is local for every pose.
-  bool is_global() const override { return weight_box_ ? !local_all_ : posed_.is_global(); }
-  Frame region() const override { return posed_.region(); }
-  double diameter() const override { return posed_.diameter(); }
-  double lipschitz_bound() const override { return posed_.lipschitz_bound(); }
-  std::optional<PolynomialPiece> polynomial_piece() const override { return posed_.polynomial_piece(); }
+  bool is_global() const override { return weight_box_ ? !local_all_ : posed().is_global(); }
   std::unique_ptr<Stage> clone() const override { return std::make_unique<BlendStage>(*this); }
 
  private:
@@ -131,9 +108,7 @@ class BlendStage final : public Stage {
   std::vector<BlendShape> shapes_;
   std::vector<double> weights_;
   std::optional<std::vector<WeightInterval>> weight_box_;
-  std::string name_;
   bool local_all_ = true;
-  BernsteinStage posed_;
 };
 
 }  // namespace ffd::kernel

@@ -10,7 +10,7 @@
 //
 // the two forms being equal because the bases sum to 1 everywhere (CardinalBases). The map, Jacobian, inverse,
 // every preimage, the region, the Lipschitz bound and the polynomial piece (so the exact mass path) are that
-// lattice's: the stage holds a BernsteinStage and delegates to it.
+// lattice's: the stage is a PosedLatticeStage (ffd/kernel/stages/bernstein/posed.hpp) of P(at).
 //
 // What the stage adds is the certificate over a box of parameters (certify_parameter_box): on a sub-box of p the
 // weights w_1..w_{N-1} lie in intervals (bounded exactly: the linear part is affine, each radial term is monotone in
@@ -20,6 +20,7 @@
 
 #include "ffd/kernel/stage.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
+#include "ffd/kernel/stages/bernstein/posed.hpp"
 #include "ffd/kernel/stages/blend/blend.hpp"
 
 #include <Eigen/Dense>
@@ -125,7 +126,7 @@ ParameterBoxCertificate certify_parameter_box(const ShapeByExampleStage& stage, 
 
 /// Shape by example as a stack stage. Immutable but for set_at; const methods are thread-safe (they read the posed
 /// lattice only).
-class ShapeByExampleStage final : public Stage {
+class ShapeByExampleStage final : public PosedLatticeStage {
  public:
   /// Throws InvalidArgument (naming the example or entry) when a net's size is not the lattice's, a value is not
   /// finite, `parameters` is empty or its names are empty or repeated, an `at` has the wrong dimension, the bases
@@ -134,8 +135,8 @@ class ShapeByExampleStage final : public Stage {
                       std::vector<ShapeExample> examples, std::vector<PseudoExample> pseudo, std::vector<double> at,
                       std::optional<std::vector<WeightInterval>> parameter_box = std::nullopt, std::string name = {});
 
-  const Frame& frame() const { return posed_.lattice().frame(); }
-  const Degree& degree() const { return posed_.lattice().degree(); }
+  const Frame& frame() const { return first_.frame(); }
+  const Degree& degree() const { return first_.degree(); }
   const std::vector<std::string>& parameters() const { return parameters_; }
   const std::vector<ShapeExample>& examples() const { return examples_; }
   const std::vector<PseudoExample>& pseudo_examples() const { return pseudo_; }
@@ -155,52 +156,28 @@ class ShapeByExampleStage final : public Stage {
   bool local_for_every_p() const { return local_all_; }
   /// Re-pose at p (the parameter box is kept). Same throws as lattice_at.
   void set_at(std::vector<double> p);
-  /// The lattice at `at`.
-  const BernsteinStage& posed() const { return posed_; }
-
-  using Stage::inverse;
-  using Stage::map;
   std::string_view type() const override { return "shape_by_example"; }
-  const std::string& name() const override { return name_; }
-  Vec3 map(const Vec3& x) const override { return posed_.map(x); }
-  void map(const double* in, double* out, std::size_t n) const override { posed_.map(in, out, n); }
-  void map(const float* in, float* out, std::size_t n) const override { posed_.map(in, out, n); }
-  Mat3 jacobian(const Vec3& x) const override { return posed_.jacobian(x); }
-  void map_and_jacobian(const Vec3& x, Vec3& y, Mat3& J) const override { posed_.map_and_jacobian(x, y, J); }
-  InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const override {
-    return posed_.inverse(y, options);
-  }
-  void inverse(const double* in, double* out, InverseStatus* status, std::size_t n,
-               const InverseOptions& options = {}) const override {
-    posed_.inverse(in, out, status, n, options);
-  }
-  std::vector<Vec3> all_preimages(const Vec3& y, const InverseOptions& options = {}) const override {
-    return posed_.all_preimages(y, options);
-  }
   /// The lattice certificate at `at`; with a parameter box also certify_parameter_box, combined (worst verdict
   /// wins): rule "parameter_box". Valid over the box only when det J > 0 is proven on it and every example is local
   /// (rest_boundary); otherwise injectivity is proven at `at` only and the verdict is `undecided`.
   ValidityReport certify(const CertifyOptions& options = {}) const override;
-  bool is_global() const override { return parameter_box_ ? !local_all_ : posed_.is_global(); }
-  Frame region() const override { return posed_.region(); }
-  double diameter() const override { return posed_.diameter(); }
-  double lipschitz_bound() const override { return posed_.lipschitz_bound(); }
-  std::optional<PolynomialPiece> polynomial_piece() const override { return posed_.polynomial_piece(); }
+  bool is_global() const override { return parameter_box_ ? !local_all_ : posed().is_global(); }
   std::unique_ptr<Stage> clone() const override { return std::make_unique<ShapeByExampleStage>(*this); }
 
  private:
+  struct Parts;
+  explicit ShapeByExampleStage(Parts parts);
+
   std::vector<std::string> parameters_;
   std::vector<ShapeExample> examples_;
   std::vector<PseudoExample> pseudo_;
   std::vector<double> at_;
   std::optional<std::vector<WeightInterval>> parameter_box_;
-  std::string name_;
   CardinalBases bases_;
   BernsteinLattice first_;
   std::vector<BlendShape> differences_;
   bool local_all_ = true;
   std::vector<double> weights_;
-  BernsteinStage posed_;
 };
 
 }  // namespace ffd::kernel
