@@ -2,6 +2,8 @@
 // example read with base displacements, a bit-exact round trip and an idempotent writer, and one refusal per
 // malformed field (shapes of the wrong size, weights and weight_box of the wrong length, a non-finite weight, an
 // interval with lo > hi), each checked for the field's path and line.
+#include "support/stack_json.hpp"
+
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/blend/blend.hpp"
@@ -17,43 +19,14 @@
 namespace {
 
 using ffd::io::ParseError;
+using ffd::test::bits;
+using ffd::test::check_refusal;
+using ffd::test::doc_of;
+using ffd::test::line_of;
 using ffd::kernel::BlendStage;
 using ffd::kernel::DeformationStack;
 using ffd::kernel::Vec3;
 using json = nlohmann::ordered_json;
-
-std::uint64_t bits(double v) {
-  std::uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-
-long line_of(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  REQUIRE(pos != std::string::npos);
-  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
-}
-
-void check_refusal(const std::string& text, const std::string& expected, long expected_line) {
-  try {
-    ffd::io::parse_stack(text, "test.json");
-  } catch (const ParseError& e) {
-    INFO("message: " << e.what());
-    CHECK(e.message().find(expected) != std::string::npos);
-    CHECK(e.line() == expected_line);
-    return;
-  }
-  FAIL("parse_stack accepted a file it must refuse:\n" << text);
-}
-
-json doc_of(const json& stage) {
-  json d;
-  d["format"] = "ffd-stack";
-  d["version"] = 1;
-  d["units"] = "mm";
-  d["stages"] = json::array({stage});
-  return d;
-}
 
 // A degree (2,2,2) blend: the base at rest, two shapes moving the middle control point (index 13).
 json blend_json() {

@@ -549,7 +549,7 @@ TEST_CASE("stack_json: refuses a stage type it does not know, naming it", "[io][
   doc["stages"][1]["type"] = "wibble";
   std::string text = doc.dump(2);
   check_refusal(text, "stages[1].type \"wibble\" is not a stage type this reader knows (it knows: bernstein, twist, taper, "
-                "bend, stretch, blend, skin)", line_of(text, "\"wibble\""));
+                "bend, stretch, blend, skin, shape_by_example)", line_of(text, "\"wibble\""));
   doc["stages"][1].erase("type");
   check_refusal(doc.dump(), "missing field stages[1].type", 1);
   doc = two_stage_doc();

@@ -2,6 +2,8 @@
 // docs/stack-format.md "Procedural stages"): the format page's example and defaults, bit-exact round trips and an
 // idempotent writer for every type with awkward doubles, and one refusal per malformed field, each checked for the
 // field's path and line.
+#include "support/stack_json.hpp"
+
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/bend/bend.hpp"
@@ -21,6 +23,10 @@
 namespace {
 
 using ffd::io::ParseError;
+using ffd::test::bits;
+using ffd::test::check_refusal;
+using ffd::test::doc_of;
+using ffd::test::line_of;
 using ffd::kernel::AxialFrame;
 using ffd::kernel::DeformationStack;
 using ffd::kernel::ProfileKind;
@@ -28,46 +34,8 @@ using ffd::kernel::TrimProfile;
 using ffd::kernel::Vec3;
 using json = nlohmann::ordered_json;
 
-std::uint64_t bits(double v) {
-  std::uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-
 bool same(const Vec3& a, const Vec3& b) {
   return bits(a.x()) == bits(b.x()) && bits(a.y()) == bits(b.y()) && bits(a.z()) == bits(b.z());
-}
-
-long line_of(const std::string& text, const std::string& needle, int occurrence = 0) {
-  std::size_t pos = std::string::npos, from = 0;
-  for (int i = 0; i <= occurrence; ++i) {
-    pos = text.find(needle, from);
-    REQUIRE(pos != std::string::npos);
-    from = pos + 1;
-  }
-  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
-}
-
-void check_refusal(const std::string& text, const std::string& expected, long expected_line) {
-  try {
-    ffd::io::parse_stack(text, "test.json");
-  } catch (const ParseError& e) {
-    INFO("message: " << e.what());
-    CHECK(e.message().find(expected) != std::string::npos);
-    CHECK(e.line() == expected_line);
-    CHECK(std::string(e.what()).rfind("test.json:" + std::to_string(expected_line) + ": ", 0) == 0);
-    return;
-  }
-  FAIL("parse_stack accepted a file it must refuse:\n" << text);
-}
-
-json doc_of(const json& stage) {
-  json d;
-  d["format"] = "ffd-stack";
-  d["version"] = 1;
-  d["units"] = "mm";
-  d["stages"] = json::array({stage});
-  return d;
 }
 
 json axial(const std::string& type) {

@@ -3,6 +3,8 @@
 // trip with an idempotent writer, and the refusals that only the codec can name (an example's own frame that differs,
 // a parameter box of the wrong length), each checked for the field's path and line. The corpus
 // (tests/data/bad/make_bad.py) has the rest.
+#include "support/stack_json.hpp"
+
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/shape_by_example/shape_by_example.hpp"
@@ -18,43 +20,14 @@
 namespace {
 
 using ffd::io::ParseError;
+using ffd::test::bits;
+using ffd::test::check_refusal;
+using ffd::test::doc_of;
+using ffd::test::line_of;
 using ffd::kernel::ShapeByExampleStage;
 using ffd::kernel::DeformationStack;
 using ffd::kernel::Vec3;
 using json = nlohmann::ordered_json;
-
-std::uint64_t bits(double v) {
-  std::uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-
-long line_of(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  REQUIRE(pos != std::string::npos);
-  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
-}
-
-void check_refusal(const std::string& text, const std::string& expected, long expected_line) {
-  try {
-    ffd::io::parse_stack(text, "test.json");
-  } catch (const ParseError& e) {
-    INFO("message: " << e.what());
-    CHECK(e.message().find(expected) != std::string::npos);
-    CHECK(e.line() == expected_line);
-    return;
-  }
-  FAIL("parse_stack accepted a file it must refuse:\n" << text);
-}
-
-json doc_of(const json& stage) {
-  json d;
-  d["format"] = "ffd-stack";
-  d["version"] = 1;
-  d["units"] = "mm";
-  d["stages"] = json::array({stage});
-  return d;
-}
 
 // Degree (1,1,1) on a 2 x 1 x 1 box; examples at bend 0 (rest), 45 and 90 (the top face sheared along x).
 json sbe_json() {
