@@ -2,13 +2,19 @@
 // `bones` (each a rotation about an axis through a pivot, then a translation) and the `weights` field. The "axis"
 // weight field shares the procedural stages' origin/axis/range/profile meaning (axial_fields.hpp); its frame's second
 // direction is not in the file (the weight depends on z alone), so a direction across the axis is derived. The
-// "lattice" weight field is refused as not supported yet, naming the field.
+// "lattice" weight field (any number of bones) has the bernstein lattices' `origin`, `axes` and `degree` and one
+// array of bone weights per control point in `values`, each refused with its control point when it is not
+// non-negative or its row does not sum to 1 (within kernel::SkinWeightLattice::kSumTolerance; the kernel then divides
+// the row by its sum). The given values are written back unchanged, so a round trip is bit-exact.
 #include "axial_fields.hpp"
 
 #include "ffd/kernel/stages/skin/skin.hpp"
+#include "ffd/kernel/stages/skin/skin_lattice.hpp"
 
 #include <array>
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 namespace ffd::io::detail {
 namespace {
@@ -41,6 +47,120 @@ kernel::Bone read_bone(const json& bone, const std::string& path, const StackFie
   return b;
 }
 
+std::string degree_string(const kernel::Degree& d) {
+  return "[" + std::to_string(d[0]) + "," + std::to_string(d[1]) + "," + std::to_string(d[2]) + "]";
+}
+
+// The weight lattice's frame, with the bernstein codec's messages (bernstein_codec.cpp).
+kernel::Frame read_weight_frame(const json& w, const std::string& path, const StackFields& fields) {
+  const kernel::Vec3 origin =
+      fields.vec3(fields.require(w, path, "origin", " (the weight box's corner X0)"), child_path(path, "origin"));
+  const std::string axes_path = child_path(path, "axes");
+  const json& axes_json = fields.require(w, path, "axes", " (the weight box's edge vectors [S, T, U])");
+  if (!axes_json.is_array()) {
+    fields.fail(axes_json, axes_path + " must be an array of 3 edge vectors [S, T, U], not " + type_name(axes_json));
+  }
+  if (axes_json.size() != 3) {
+    fields.fail(axes_json, axes_path + " has " + std::to_string(axes_json.size()) + " entries, expected 3 ([S, T, U])");
+  }
+  kernel::Mat3 axes;
+  for (int c = 0; c < 3; ++c) axes.col(c) = fields.vec3(axes_json[c], child_path(axes_path, c));
+  try {
+    return kernel::Frame(origin, axes);
+  } catch (const kernel::InvalidArgument&) {
+    const double volume = std::abs(axes.determinant());
+    const double scale = axes.col(0).norm() * axes.col(1).norm() * axes.col(2).norm();
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << path << " has a degenerate frame: |det [S T U]| = " << volume << " is tiny relative to |S||T||U| = " << scale
+        << " (the axes must span a parallelepiped of non-zero volume)";
+    fields.fail(axes_json, msg.str());
+  }
+}
+
+kernel::Degree read_weight_degree(const json& w, const std::string& path, const StackFields& fields) {
+  const std::string degree_path = child_path(path, "degree");
+  const json& degree_json = fields.require(w, path, "degree", " ([l, m, n])");
+  if (!degree_json.is_array()) {
+    fields.fail(degree_json, degree_path + " must be an array of 3 integers [l, m, n], not " + type_name(degree_json));
+  }
+  if (degree_json.size() != 3) {
+    fields.fail(degree_json,
+                degree_path + " has " + std::to_string(degree_json.size()) + " entries, expected 3 ([l, m, n])");
+  }
+  kernel::Degree degree{};
+  for (int c = 0; c < 3; ++c) {
+    const json& v = degree_json[c];
+    const std::string p = child_path(degree_path, c);
+    if (!v.is_number_integer()) fields.fail(v, p + " must be an integer, not " + type_name(v));
+    const long long d = v.get<long long>();
+    if (d < 1 || d > kernel::kMaxDegree - 1) {
+      fields.fail(v, p + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(kernel::kMaxDegree - 1) +
+                         " (a skin's LBS map inside the weight box has one degree more)");
+    }
+    degree[c] = static_cast<int>(d);
+  }
+  return degree;
+}
+
+std::string control_point_name(const kernel::Degree& d, std::size_t p) {
+  const std::size_t n1 = d[2] + 1, n2 = (d[1] + 1) * n1;
+  return "control point (i, j, k) = (" + std::to_string(p / n2) + ", " + std::to_string((p / n1) % (d[1] + 1)) + ", " +
+         std::to_string(p % n1) + ")";
+}
+
+// The "lattice" weight field for `bones` bones.
+kernel::SkinWeightLattice read_weight_lattice(const json& w, const std::string& path, std::size_t bones,
+                                              const std::string& bones_path, const StackFields& fields) {
+  fields.allow_only(w, path, {"type", "origin", "axes", "degree", "values"});
+  const kernel::Frame frame = read_weight_frame(w, path, fields);
+  const kernel::Degree degree = read_weight_degree(w, path, fields);
+  const std::string values_path = child_path(path, "values");
+  const json& values = fields.require(w, path, "values", " (one array of bone weights per control point)");
+  const std::size_t expected = static_cast<std::size_t>(degree[0] + 1) * (degree[1] + 1) * (degree[2] + 1);
+  if (!values.is_array()) {
+    fields.fail(values, values_path + " must be an array of per-bone weight arrays, not " + type_name(values));
+  }
+  if (values.size() != expected) {
+    fields.fail(values, values_path + " has " + std::to_string(values.size()) + " entries, expected " +
+                            std::to_string(expected) + " (one per control point) for degree " + degree_string(degree));
+  }
+  std::vector<double> flat;
+  flat.reserve(expected * bones);
+  for (std::size_t p = 0; p < expected; ++p) {
+    const json& row = values[p];
+    const std::string row_path = child_path(values_path, p);
+    if (!row.is_array()) {
+      fields.fail(row, row_path + " (" + control_point_name(degree, p) + ") must be an array of " +
+                           std::to_string(bones) + " bone weights, not " + type_name(row));
+    }
+    if (row.size() != bones) {
+      fields.fail(row, row_path + " (" + control_point_name(degree, p) + ") has " + std::to_string(row.size()) +
+                           " weights, expected " + std::to_string(bones) + " (one per bone of " + bones_path + ")");
+    }
+    double sum = 0.0;
+    for (std::size_t j = 0; j < bones; ++j) {
+      const std::string v_path = child_path(row_path, j);
+      const double v = fields.number(row[j], v_path);
+      if (v < 0.0) {
+        fields.fail(row[j], v_path + " is " + number_text(v) + ": bone " + std::to_string(j) + "'s weight at " +
+                                control_point_name(degree, p) + " is negative (weights are in [0, 1])");
+      }
+      sum += v;
+      flat.push_back(v);
+    }
+    if (!(std::abs(sum - 1.0) <= kernel::SkinWeightLattice::kSumTolerance)) {
+      fields.fail(row, row_path + " sums to " + number_text(sum) + ": the weights at " + control_point_name(degree, p) +
+                           " must sum to 1 (within " + number_text(kernel::SkinWeightLattice::kSumTolerance) + ")");
+    }
+  }
+  try {
+    return kernel::SkinWeightLattice(frame, degree, static_cast<int>(bones), std::move(flat));
+  } catch (const kernel::InvalidArgument& e) {
+    fields.fail(w, path + ": " + e.what());
+  }
+}
+
 std::unique_ptr<kernel::Stage> read(const json& stage, const std::string& path, const StackFields& fields) {
   fields.allow_only(stage, path, {"type", "name", "method", "bones", "weights"});
   std::string name;
@@ -61,17 +181,31 @@ std::unique_ptr<kernel::Stage> read(const json& stage, const std::string& path, 
   const json& weights = fields.require(stage, path, "weights", " (the bones' weight field: {\"type\": \"axis\", ...})");
   if (!weights.is_object()) fields.fail(weights, weights_path + " must be an object (a weight field), not " + type_name(weights));
   const std::string wtype_path = child_path(weights_path, "type");
-  const json& wtype_json = fields.require(weights, weights_path, "type", " (\"axis\")");
+  const json& wtype_json = fields.require(weights, weights_path, "type", " (\"axis\" or \"lattice\")");
   const std::string wtype = fields.string(wtype_json, wtype_path);
-  if (wtype == "lattice") {
-    fields.fail(wtype_json, wtype_path + " \"lattice\" is not supported yet (Bernstein scalar weight lattices are "
-                                         "planned); use \"axis\"");
+  if (wtype != "axis" && wtype != "lattice") {
+    fields.fail(wtype_json, wtype_path + " " + quoted(wtype) + " is not a weight field (expected \"axis\" or \"lattice\")");
   }
-  if (wtype != "axis") fields.fail(wtype_json, wtype_path + " " + quoted(wtype) + " is not a weight field (expected \"axis\")");
 
   const std::string bones_path = child_path(path, "bones");
-  const json& bones = fields.require(stage, path, "bones", " (the bones, an array of 2 for \"axis\" weights)");
+  const json& bones = fields.require(stage, path, "bones",
+                                     wtype == "axis" ? " (the bones, an array of 2 for \"axis\" weights)" : " (the bones)");
   if (!bones.is_array()) fields.fail(bones, bones_path + " must be an array of bones, not " + type_name(bones));
+  if (wtype == "lattice") {
+    const std::size_t nb = bones.size();
+    if (nb < 1 || nb > static_cast<std::size_t>(kernel::SkinWeightLattice::kMaxBones)) {
+      fields.fail(bones, bones_path + " has " + std::to_string(nb) + " bones; \"lattice\" weights blend 1 to " +
+                             std::to_string(kernel::SkinWeightLattice::kMaxBones));
+    }
+    std::vector<kernel::Bone> lb;
+    for (std::size_t j = 0; j < nb; ++j) lb.push_back(read_bone(bones[j], child_path(bones_path, j), fields));
+    kernel::SkinWeightLattice field = read_weight_lattice(weights, weights_path, nb, bones_path, fields);
+    try {
+      return std::make_unique<kernel::SkinLatticeStage>(method, std::move(lb), std::move(field), std::move(name));
+    } catch (const kernel::InvalidArgument& e) {
+      fields.fail(stage, path + ": " + e.what());
+    }
+  }
   if (bones.size() != 2) {
     fields.fail(bones, bones_path + " has " + std::to_string(bones.size()) +
                            " bones; \"axis\" weights blend exactly 2 (the first below the range, the second above)");
@@ -143,7 +277,39 @@ void append_bone(std::string& out, const kernel::Bone& b) {
   out += "}";
 }
 
+std::string write_lattice(const kernel::SkinLatticeStage& skin) {
+  std::string out = "    {\n      \"type\": \"skin\",\n";
+  if (!skin.name().empty()) out += "      \"name\": " + quoted(skin.name()) + ",\n";
+  out += "      \"method\": " + quoted(std::string(kernel::to_string(skin.method()))) + ",\n      \"bones\": [\n";
+  for (std::size_t j = 0; j < skin.bones().size(); ++j) {
+    if (j) out += ",\n";
+    append_bone(out, skin.bones()[j]);
+  }
+  const kernel::SkinWeightLattice& w = skin.weights();
+  out += "\n      ],\n      \"weights\": {\"type\": \"lattice\", \"origin\": ";
+  append_vec3(out, w.frame().origin());
+  out += ", \"axes\": [";
+  for (int c = 0; c < 3; ++c) {
+    if (c) out += ", ";
+    append_vec3(out, w.frame().axes().col(c));
+  }
+  out += "], \"degree\": " + degree_string(w.degree()) + ",\n        \"values\": [";
+  const std::vector<double>& v = w.given_values();
+  const int nb = w.bones();
+  for (int p = 0; p < w.num_control_points(); ++p) {
+    out += p ? ",\n          [" : "\n          [";
+    for (int j = 0; j < nb; ++j) {
+      if (j) out += ", ";
+      append_number(out, v[static_cast<std::size_t>(p) * nb + j]);
+    }
+    out += "]";
+  }
+  out += "]}\n    }";
+  return out;
+}
+
 std::string write(const kernel::Stage& stage) {
+  if (const auto* lattice = dynamic_cast<const kernel::SkinLatticeStage*>(&stage)) return write_lattice(*lattice);
   const auto& skin = stage_as<kernel::SkinStage>(stage, "skin");
   std::string out = "    {\n      \"type\": \"skin\",\n";
   if (!skin.name().empty()) out += "      \"name\": " + quoted(skin.name()) + ",\n";

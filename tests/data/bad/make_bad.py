@@ -533,6 +533,20 @@ def skin(method="linear", bones=None, **weights):
     return {"type": "skin", "name": "elbow", "method": method, "bones": bones, "weights": w}
 
 
+def skin_lattice(method="linear", rows=None, **weights):
+    """A valid skin stage with a lattice weight field of degree (1, 1, 2) over the format page's two bones; rows
+    replaces control points' values by index."""
+    st = skin(method=method)
+    values = [[1.0, 0.0] if p % 2 == 0 else [0.0, 1.0] for p in range(12)]
+    for p, row in (rows or {}).items():
+        values[p] = row
+    w = {"type": "lattice", "origin": [-1, -0.5, -0.5], "axes": [[2, 0, 0], [0, 1, 0], [0, 0, 1]], "degree": [1, 1, 2],
+         "values": values}
+    w.update(weights)
+    st["weights"] = w
+    return st
+
+
 def skin_cases():
     """Malformed skin stages: each refusal names the field and its line."""
     def line_after(text, first, needle):
@@ -546,8 +560,8 @@ def skin_cases():
 
     bad("stack_skin_unknown_method.json", skin(method="cubic"), ["stages[0].method \"cubic\" is not a skinning method"],
         lambda t: line_of(t, '"method"'))
-    bad("stack_skin_weights_lattice.json", skin(type="lattice"),
-        ["stages[0].weights.type \"lattice\" is not supported yet"], lambda t: line_after(t, '"weights"', '"type"'))
+    bad("stack_skin_weights_unknown_type.json", skin(type="spline"),
+        ["stages[0].weights.type \"spline\" is not a weight field"], lambda t: line_after(t, '"weights"', '"type"'))
     bad("stack_skin_weights_zero_axis.json", skin(axis=[0, 0, 0]), ["stages[0].weights.axis is the zero vector"],
         lambda t: line_after(t, '"weights"', '"axis": ['))
     bad("stack_skin_weights_range_reversed.json", skin(range=[0.5, -0.5]),
@@ -565,6 +579,39 @@ def skin_cases():
         lambda t: line_after(t, '"lower"', '"axis"'))
     bad("stack_skin_weights_unknown_profile.json", skin(profile="cubic"),
         ["stages[0].weights.profile \"cubic\" is not a profile"], lambda t: line_of(t, '"profile"'))
+    # The lattice weight field: each refusal names the field, the control point and the line.
+    def row_line(t, p):
+        """The line of values[p]'s opening bracket."""
+        at = t.index('"values"')
+        for _ in range(p + 2):
+            at = t.index("[", at + 1)
+        return ":%d: " % (t[:at].count("\n") + 1)
+
+    bad("stack_skin_lattice_sum.json", skin_lattice(rows={4: [0.625, 0.5]}),
+        ["stages[0].weights.values[4] sums to 1.125: the weights at control point (i, j, k) = (0, 1, 1) must sum to 1"],
+        lambda t: row_line(t, 4))
+    bad("stack_skin_lattice_negative.json", skin_lattice(rows={5: [1.25, -0.25]}),
+        ["stages[0].weights.values[5][1] is -0.25: bone 1's weight at control point (i, j, k) = (0, 1, 2) is negative"],
+        lambda t: line_of(t, "-0.25"))
+    bad("stack_skin_lattice_bone_count.json", skin_lattice(rows={2: [0.5, 0.25, 0.25]}),
+        ["stages[0].weights.values[2] (control point (i, j, k) = (0, 0, 2)) has 3 weights, expected 2 (one per bone of "
+         "stages[0].bones)"], lambda t: row_line(t, 2))
+    short = skin_lattice()
+    short["weights"]["values"] = short["weights"]["values"][:11]
+    bad("stack_skin_lattice_count.json", short,
+        ["stages[0].weights.values has 11 entries, expected 12 (one per control point) for degree [1,1,2]"],
+        lambda t: line_of(t, '"values"'))
+    bad("stack_skin_lattice_degenerate.json", skin_lattice(axes=[[1, 0, 0], [2, 0, 0], [0, 0, 1]]),
+        ["stages[0].weights has a degenerate frame"], lambda t: line_of(t, '"axes"'))
+    bad("stack_skin_lattice_degree.json", skin_lattice(degree=[1, 12, 2]),
+        ["stages[0].weights.degree[1] is 12, must be between 1 and 11"], lambda t: line_of(t, "12"))
+    t = stack_text([skin_lattice(rows={7: [0.0, "NUMBER"]})]).replace('"NUMBER"', "1e999")
+    case("stack_skin_lattice_nonfinite.json", t, "check {file}",
+         ["stages[0].weights.values[7][1] is not a finite number", line_of(t, "1e999")], category="stack")
+    # Well-formed, a boundary that is not one bone's: the certificate needs the solid.
+    case("stack_skin_lattice_needs_solid.json", stack_text([skin_lattice()]), "check {file}",
+         ["not certified valid", "stage 0 (\"elbow\"): undecided", "skin_needs_solid"], code=3, stdout=True,
+         category="stackresult")
     good = stack_text([skin()])
     t = good.replace('"rotation_degrees": 90', '"rotation_degrees": 1e999', 1)
     assert t != good

@@ -4,6 +4,7 @@
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/stack/file.hpp"
 #include "ffd/kernel/stages/skin/skin.hpp"
+#include "ffd/kernel/stages/skin/skin_lattice.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 namespace {
 
 using ffd::io::ParseError;
+using ffd::kernel::SkinLatticeStage;
 using ffd::kernel::SkinStage;
 using ffd::kernel::Vec3;
 using json = nlohmann::ordered_json;
@@ -75,6 +77,33 @@ std::string doc_text(const json& stage) {
   d["units"] = "mm";
   d["stages"] = json::array({stage});
   return d.dump(2);
+}
+
+// A lattice weight field of degree (1, 1, 2) over `bones` bones, each control point one bone's.
+json lattice_json(int bones = 3) {
+  json s = elbow_json();
+  if (bones == 3) s["bones"].push_back(bone_json("hand", -30));
+  json w;
+  w["type"] = "lattice";
+  w["origin"] = {-1, -0.5, -0.5};
+  w["axes"] = {{2, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  w["degree"] = {1, 1, 2};
+  json values = json::array();
+  for (int p = 0; p < 12; ++p) {
+    json row = json::array();
+    for (int j = 0; j < bones; ++j) row.push_back(j == p % bones ? 1.0 : 0.0);
+    values.push_back(row);
+  }
+  w["values"] = values;
+  s["weights"] = w;
+  return s;
+}
+
+const SkinLatticeStage& lattice_of(const ffd::kernel::DeformationStack& s) {
+  REQUIRE(s.size() == 1);
+  const auto* skin = dynamic_cast<const SkinLatticeStage*>(&s.stage(0));
+  REQUIRE(skin != nullptr);
+  return *skin;
 }
 
 const SkinStage& skin_of(const ffd::kernel::DeformationStack& s) {
@@ -153,9 +182,9 @@ TEST_CASE("skin codec: refuses malformed fields, naming the field and its line",
   }
   {
     json s = elbow_json();
-    s["weights"]["type"] = "lattice";
+    s["weights"]["type"] = "spline";
     const std::string t = doc_text(s);
-    check_refusal(t, "stages[0].weights.type \"lattice\" is not supported yet", line_of(t, "\"lattice\""));
+    check_refusal(t, "stages[0].weights.type \"spline\" is not a weight field", line_of(t, "\"spline\""));
   }
   {
     json s = elbow_json();
@@ -198,5 +227,104 @@ TEST_CASE("skin codec: refuses malformed fields, naming the field and its line",
     s.erase("method");
     const std::string t = doc_text(s);
     check_refusal(t, "missing field stages[0].method", line_of(t, "{", 1));
+  }
+}
+
+TEST_CASE("skin codec: reads and round trips a lattice weight field bit for bit", "[io][stack][skin]") {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.01, 1.0), c(-3, 3);
+  for (int trial = 0; trial < 20; ++trial) {
+    json s = lattice_json();
+    s["method"] = trial % 2 ? "dual_quaternion" : "linear";
+    for (int j = 0; j < 3; ++j) s["bones"][j]["rotation_degrees"] = 40 * c(rng);
+    s["weights"]["origin"] = {c(rng), c(rng), c(rng)};
+    s["weights"]["axes"][1] = {0.1 * c(rng), 1 + u(rng), 0.1 * c(rng)};
+    for (auto& row : s["weights"]["values"]) {
+      // Awkward doubles whose sum is 1 only to rounding (renormalised by the kernel, written as given).
+      const double a = u(rng), b = u(rng), z = u(rng), sum = a + b + z;
+      row = {a / sum, b / sum, z / sum};
+    }
+    const auto first = ffd::io::parse_stack(doc_text(s), "a.json");
+    const std::string written = ffd::io::stack_to_json(first);
+    const auto second = ffd::io::parse_stack(written, "b.json");
+    CHECK(ffd::io::stack_to_json(second) == written);
+    const SkinLatticeStage &p = lattice_of(first), &q = lattice_of(second);
+    CHECK(p.weights().given_values() == q.weights().given_values());
+    CHECK(p.weights().frame().origin() == q.weights().frame().origin());
+    CHECK(p.weights().frame().axes() == q.weights().frame().axes());
+    CHECK(p.weights().degree() == q.weights().degree());
+    CHECK(p.method() == q.method());
+    for (int j = 0; j < 3; ++j) CHECK(p.bones()[j].rotation_degrees == q.bones()[j].rotation_degrees);
+    // The given values are what the file said.
+    CHECK(p.weights().given_values()[0] == s["weights"]["values"][0][0].get<double>());
+  }
+}
+
+TEST_CASE("skin codec: refuses malformed lattice weight fields, naming the field, control point and line",
+          "[io][stack][skin]") {
+  {
+    json s = lattice_json();
+    s["weights"]["values"][4] = {0.5, 0.25, 0.3};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.values[4] sums to 1.05: the weights at control point (i, j, k) = (0, 1, 1) "
+                     "must sum to 1", line_of(t, "0.3") - 3);
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["values"][5] = {1.25, -0.25, 0.0};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.values[5][1] is -0.25: bone 1's weight at control point (i, j, k) = (0, 1, 2) "
+                     "is negative", line_of(t, "-0.25"));
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["values"][2] = {0.625, 0.375};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.values[2] (control point (i, j, k) = (0, 0, 2)) has 2 weights, expected 3 "
+                     "(one per bone of stages[0].bones)", line_of(t, "0.625") - 1);
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["values"].erase(11);
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.values has 11 entries, expected 12 (one per control point) for degree [1,1,2]",
+                  line_of(t, "\"values\""));
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["axes"] = {{1, 0, 0}, {2, 0, 0}, {0, 0, 1}};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights has a degenerate frame", line_of(t, "\"axes\""));
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["degree"] = {1, 12, 2};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.degree[1] is 12, must be between 1 and 11", line_of(t, "12"));
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["degree"] = {0, 1, 2};
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.degree[0] is 0, must be between 1 and 11", line_of(t, "\"degree\"") + 1);
+  }
+  {
+    json s = lattice_json();
+    s["bones"].erase(2);
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].weights.values[0] (control point (i, j, k) = (0, 0, 0)) has 3 weights, expected 2",
+                  line_of(t, "\"values\"") + 1);
+  }
+  {
+    json s = lattice_json();
+    s["weights"]["range"] = {0, 1};
+    const std::string t = doc_text(s);
+    check_refusal(t, "unknown field stages[0].weights.range", line_of(t, "\"range\""));
+  }
+  {
+    json s = lattice_json();
+    s["bones"] = json::array();
+    const std::string t = doc_text(s);
+    check_refusal(t, "stages[0].bones has 0 bones; \"lattice\" weights blend 1 to 64", line_of(t, "\"bones\""));
   }
 }
