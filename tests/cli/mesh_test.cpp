@@ -4,6 +4,7 @@
 // `openscad` is not installed).
 #include "ffd/io/mesh/file.hpp"
 #include "ffd/io/stack/file.hpp"
+#include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 #include "ffd/solids/mesh/repair.hpp"
 
@@ -382,4 +383,70 @@ TEST_CASE("mesh_cli: an OpenSCAD export bent 90 degrees survives OpenSCAD's diff
   const double v = ffd::solids::signed_volume(ffd::io::read_mesh(result).mesh);
   CHECK(v > 0.0);
   CHECK(v < 0.99 * report["volume_mesh"].get<double>());
+}
+
+TEST_CASE("mesh_cli: a skin with a lattice weight field through check, map, inverse, mass, classify and warp",
+          "[cli][mesh_cli][skin]") {
+  // Bone 0 fixed on the boundary of the weight box [-2, 2]³, bone 1 (20° about z) owning the middle control point:
+  // certified valid without the solid; a cube [-1, 1]³ inside.
+  std::string values;
+  for (int p = 0; p < 27; ++p) values += std::string(p ? ", " : "") + (p == 13 ? "[0, 1]" : "[1, 0]");
+  const std::string stack = dir() + "/skin_lattice.json";
+  std::ofstream(stack) << R"({"format": "ffd-stack", "version": 1, "units": "mm", "stages": [
+  {"type": "skin", "name": "knot", "method": "linear",
+   "bones": [{"rotation_degrees": 0, "axis": [0, 0, 1]}, {"rotation_degrees": 20, "axis": [0, 0, 1]}],
+   "weights": {"type": "lattice", "origin": [-2, -2, -2], "axes": [[4, 0, 0], [0, 4, 0], [0, 0, 4]],
+               "degree": [2, 2, 2], "values": [)" << values << "]}}]}\n";
+  const std::string cube = dir() + "/skin_cube.off";
+  {
+    std::ofstream o(cube);
+    o << "OFF\n8 12 0\n";
+    for (int c = 0; c < 8; ++c) o << ((c & 1) ? 1 : -1) << " " << ((c & 2) ? 1 : -1) << " " << ((c & 4) ? 1 : -1) << "\n";
+    o << "3 0 2 1\n3 1 2 3\n3 4 5 6\n3 5 7 6\n3 0 1 4\n3 1 5 4\n3 2 6 3\n3 3 6 7\n3 0 4 2\n3 2 4 6\n3 1 3 5\n3 3 7 5\n";
+  }
+  const Run c = run("check " + q(stack) + " --solid " + q(cube));
+  INFO(c.out << c.err);
+  REQUIRE(c.code == 0);
+  CHECK(c.out.find("skin_lattice_rigid_boundary") != std::string::npos);
+
+  // map: the library's map, printed with full precision; inverse: the points back.
+  const ffd::kernel::DeformationStack lib = ffd::io::read_stack(stack);
+  const std::string pts = dir() + "/skin_points.txt";
+  std::ofstream(pts) << "0.3 -0.2 0.5\n1.5 1.5 -1\n0 0 0\n3 -1 0.5\n";
+  const Run m = run("map " + q(stack) + " " + q(pts));
+  REQUIRE(m.code == 0);
+  std::istringstream mapped(m.out);
+  const Vec3 xs[4] = {{0.3, -0.2, 0.5}, {1.5, 1.5, -1}, {0, 0, 0}, {3, -1, 0.5}};
+  for (const Vec3& x : xs) {
+    Vec3 y;
+    mapped >> y.x() >> y.y() >> y.z();
+    CHECK((y - lib.map(x)).norm() <= 1e-15 * (1 + y.norm()));
+  }
+  std::ofstream(dir() + "/skin_images.txt") << m.out;
+  const Run inv = run("inverse " + q(stack) + " " + q(dir() + "/skin_images.txt"));
+  REQUIRE(inv.code == 0);
+  std::istringstream back(inv.out);
+  for (const Vec3& x : xs) {
+    Vec3 p;
+    back >> p.x() >> p.y() >> p.z();
+    CHECK((p - x).norm() <= 1e-9);
+  }
+
+  // mass: the deformed volume differs from 8 and is what the library computes; classify and warp run.
+  const Run ms = run("mass " + q(cube) + " --stack " + q(stack) + " --json");
+  INFO(ms.err);
+  REQUIRE(ms.code == 0);
+  const double v = nlohmann::json::parse(ms.out)["volume"].get<double>();
+  CHECK(std::abs(v - 8.0) > 1e-6);
+  CHECK(std::abs(v - 8.0) < 0.5);
+  std::ofstream(dir() + "/skin_classify.txt") << lib.map(Vec3(0.2, 0.1, 0.3)).transpose() << "\n5 5 5\n";
+  const Run cl = run("classify " + q(cube) + " " + q(dir() + "/skin_classify.txt") + " --stack " + q(stack));
+  INFO(cl.err);
+  REQUIRE(cl.code == 0);
+  CHECK(cl.out == "inside\noutside\n");
+  const std::string out = dir() + "/skin_warped.off";
+  const Run w = run("warp " + q(cube) + " " + q(out) + " --stack " + q(stack));
+  INFO(w.err);
+  CHECK(w.code == 0);
+  CHECK(fs::exists(out));
 }

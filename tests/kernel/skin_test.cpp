@@ -1,8 +1,11 @@
 // The skin stage (kernel/stages/skin): the map against a naive evaluation written here with Eigen's AngleAxis and
 // Quaternion (LBS: the weighted sum of the bones' motions; DQS: Kavan et al.'s blend of unit dual quaternions), the
 // Jacobian against central differences, the inverse round trip, the DQS blend's normalisation, and the certificate
-// against det J on dense samples (it must never say valid where det J <= 0).
+// against det J on dense samples (it must never say valid where det J <= 0); the same for the lattice weight field,
+// its map against the naive reference of tests/support/reference_skin.hpp.
 #include "ffd/kernel/stages/skin/skin.hpp"
+#include "ffd/kernel/stages/skin/skin_lattice.hpp"
+#include "support/reference_skin.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -10,6 +13,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 
 namespace {
@@ -289,4 +294,301 @@ TEST_CASE("skin: refuses non-finite values and zero bone axes", "[kernel][skin]"
                   ffd::kernel::InvalidArgument);
   CHECK_THROWS_AS(SkinStage(SkinMethod::Linear, {bone(0, Vec3::UnitZ()), bone(10, Vec3::UnitZ(), Vec3(INFINITY, 0, 0))}, f, p),
                   ffd::kernel::InvalidArgument);
+}
+
+// ---- The lattice weight field (skin_lattice.hpp): the map against the naive reference of tests/support, the
+// Jacobian against central differences, the inverse round trip, and the certificate against dense samples.
+
+namespace {
+
+using ffd::kernel::Degree;
+using ffd::kernel::SkinLatticeStage;
+using ffd::kernel::SkinWeightLattice;
+
+// A sheared weight box around the origin (no axis special).
+Frame weight_box() {
+  ffd::kernel::Mat3 M;
+  M.col(0) = Vec3(2.0, 0.2, -0.1);
+  M.col(1) = Vec3(0.1, 1.5, 0.2);
+  M.col(2) = Vec3(-0.2, 0.1, 1.2);
+  return Frame(Vec3(-1.0, -0.8, -0.6), M);
+}
+
+// Random values per control point (rows summing to 1); with `boundary_bone` >= 0 the boundary rows are that bone's.
+std::vector<double> random_values(const Degree& d, int bones, int boundary_bone, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> v;
+  for (int i = 0; i <= d[0]; ++i)
+    for (int j = 0; j <= d[1]; ++j)
+      for (int k = 0; k <= d[2]; ++k) {
+        const bool boundary = i == 0 || i == d[0] || j == 0 || j == d[1] || k == 0 || k == d[2];
+        std::vector<double> row(bones);
+        if (boundary && boundary_bone >= 0) {
+          row[boundary_bone] = 1.0;
+        } else {
+          double s = 0.0;
+          for (double& x : row) s += (x = u(rng));
+          for (double& x : row) x /= s;
+        }
+        v.insert(v.end(), row.begin(), row.end());
+      }
+  return v;
+}
+
+std::vector<Bone> random_bones(int n, double max_degrees, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Bone> out;
+  for (int j = 0; j < n; ++j)
+    out.push_back(bone(j == 0 ? 0.0 : max_degrees * u(rng), Vec3(u(rng), u(rng), u(rng) + 1.5),
+                       0.5 * Vec3(u(rng), u(rng), u(rng)), 0.2 * Vec3(u(rng), u(rng), u(rng))));
+  return out;
+}
+
+SkinLatticeStage lattice_skin(SkinMethod m, int bones, const Degree& d, unsigned seed, int boundary_bone = -1,
+                              double max_degrees = 60.0) {
+  std::mt19937_64 rng(seed);
+  std::vector<Bone> b = random_bones(bones, max_degrees, rng);
+  return SkinLatticeStage(m, b, SkinWeightLattice(weight_box(), d, bones, random_values(d, bones, boundary_bone, rng)));
+}
+
+Mat3 central_difference_lattice(const SkinLatticeStage& s, const Vec3& x) {
+  Mat3 J;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 e = Vec3::Zero();
+    e[k] = kFiniteDifferenceStep;
+    J.col(k) = (s.map(x + e) - s.map(x - e)) / (2.0 * kFiniteDifferenceStep);
+  }
+  return J;
+}
+
+// True when x is within `eps` (stu) of a face plane of the weight box, where central differences see the kink.
+bool near_face(const SkinLatticeStage& s, const Vec3& x, double eps) {
+  const Vec3 stu = s.weights().frame().to_local(x);
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(stu[a]) < eps || std::abs(stu[a] - 1.0) < eps) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("skin lattice: the map agrees with the naive reference, inside and outside the weight box",
+          "[kernel][skin][skin_lattice]") {
+  int outside = 0;
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (int bones : {1, 2, 3})
+      for (const Degree& d : {Degree{1, 1, 1}, Degree{2, 3, 1}, Degree{3, 2, 2}}) {
+        const SkinLatticeStage s = lattice_skin(m, bones, d, 10 + bones);
+        for (const Vec3& x : samples(200, 2.0, 11)) {
+          INFO("method " << to_string(m) << " bones " << bones << " x " << x.transpose());
+          CHECK((s.map(x) - ffd::test::reference_skin_map(s, x)).norm() <= kMapTolerance);
+          if (!ffd::kernel::in_unit_cube(s.weights().frame().to_local(x))) ++outside;
+        }
+      }
+  CHECK(outside > 100);  // the clamped field outside the box is exercised
+}
+
+TEST_CASE("skin lattice: the field is a partition of unity, non-negative, and the clamped boundary's outside",
+          "[kernel][skin][skin_lattice]") {
+  const SkinLatticeStage s = lattice_skin(SkinMethod::Linear, 3, Degree{2, 2, 3}, 12);
+  for (const Vec3& x : samples(300, 2.5, 13)) {
+    double w[3];
+    s.weights().evaluate(x, w, nullptr);
+    CHECK(std::abs(w[0] + w[1] + w[2] - 1.0) <= 1e-15);
+    CHECK(std::min({w[0], w[1], w[2]}) >= 0.0);
+    // The nearest box point (s, t, u clamped) has the same weights.
+    Vec3 stu = s.weights().frame().to_local(x).cwiseMax(0.0).cwiseMin(1.0);
+    double wc[3];
+    s.weights().evaluate(s.weights().frame().to_world(stu), wc, nullptr);
+    for (int j = 0; j < 3; ++j) CHECK(std::abs(w[j] - wc[j]) <= 1e-14);
+  }
+  // Rows within 1e-9 of summing to 1 are divided by their sum; beyond, refused naming the control point.
+  std::vector<double> v(8 * 2, 0.5);
+  v[0] = 0.5 + 4e-10;
+  const SkinWeightLattice near(weight_box(), Degree{1, 1, 1}, 2, v);
+  CHECK(std::abs(near.value(0, 0) + near.value(0, 1) - 1.0) <= 2e-16);
+  CHECK(near.given_values()[0] == 0.5 + 4e-10);
+  v[5] = 0.5 + 1e-6;
+  try {
+    SkinWeightLattice bad(weight_box(), Degree{1, 1, 1}, 2, v);
+    FAIL("a row summing to 1 + 1e-6 was accepted");
+  } catch (const ffd::kernel::InvalidArgument& e) {
+    CHECK(std::string(e.what()).find("control point 2 (i, j, k) = (0, 1, 0)") != std::string::npos);
+  }
+  v[5] = 0.5;
+  v[6] = -0.1;
+  v[7] = 1.1;
+  CHECK_THROWS_AS(SkinWeightLattice(weight_box(), Degree{1, 1, 1}, 2, v), ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(SkinWeightLattice(weight_box(), Degree{1, 1, 12}, 2, std::vector<double>(4 * 13 * 2, 0.5)),
+                  ffd::kernel::InvalidArgument);
+  CHECK_THROWS_AS(SkinWeightLattice(weight_box(), Degree{1, 1, 1}, 2, std::vector<double>(15, 0.5)),
+                  ffd::kernel::InvalidArgument);
+  // Bones and weights must agree in number.
+  std::mt19937_64 rng(3);
+  CHECK_THROWS_AS(SkinLatticeStage(SkinMethod::Linear, random_bones(3, 30.0, rng),
+                                   SkinWeightLattice(weight_box(), Degree{1, 1, 1}, 2, std::vector<double>(16, 0.5))),
+                  ffd::kernel::InvalidArgument);
+}
+
+TEST_CASE("skin lattice: the Jacobian agrees with central differences", "[kernel][skin][skin_lattice]") {
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (int bones : {2, 3}) {
+      const SkinLatticeStage s = lattice_skin(m, bones, Degree{2, 3, 2}, 20 + bones);
+      int checked = 0;
+      for (const Vec3& x : samples(300, 2.0, 21)) {
+        if (near_face(s, x, 1e-4)) continue;
+        INFO("method " << to_string(m) << " x " << x.transpose());
+        const Mat3 J = s.jacobian(x);
+        CHECK((J - central_difference_lattice(s, x)).norm() <= kFiniteDifferenceTolerance * (1.0 + J.norm()));
+        ++checked;
+      }
+      CHECK(checked > 250);
+    }
+}
+
+TEST_CASE("skin lattice: the inverse round trip is within 1e-12 of the diameter", "[kernel][skin][skin_lattice]") {
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion})
+    for (int boundary : {-1, 0}) {
+      const SkinLatticeStage s = lattice_skin(m, 2, Degree{2, 2, 2}, 30, boundary, 40.0);
+      int checked = 0, found_itself = 0;
+      for (const Vec3& x : samples(300, 1.5, 31)) {
+        if (!(s.jacobian(x).determinant() > 0.2)) continue;
+        const Vec3 y = s.map(x);
+        const ffd::kernel::InverseResult r = s.inverse(y);
+        INFO("method " << to_string(m) << " boundary " << boundary << " x " << x.transpose());
+        REQUIRE(r.ok());
+        CHECK((s.map(r.point) - y).norm() <= kRoundTrip * s.diameter());
+        if ((r.point - x).norm() <= 1e-9) ++found_itself;
+        const auto all = s.all_preimages(y);
+        CHECK_FALSE(all.empty());
+        ++checked;
+      }
+      CHECK(checked > 150);
+      CHECK(found_itself > checked / 2);
+    }
+}
+
+TEST_CASE("skin lattice: the Lipschitz bound within a box bounds |J| on samples", "[kernel][skin][skin_lattice]") {
+  const Frame box = Frame::axis_aligned(Vec3(-2, -2, -2), Vec3(2, 2, 2));
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+    const SkinLatticeStage s = lattice_skin(m, 3, Degree{2, 2, 2}, 40);
+    const double L = s.lipschitz_bound_within(box);
+    for (const Vec3& x : samples(500, 2.0, 41)) {
+      Eigen::JacobiSVD<Mat3> svd(s.jacobian(x));
+      CHECK(svd.singularValues()[0] <= L);
+    }
+  }
+}
+
+TEST_CASE("skin lattice: a lattice field reproducing the linear axis weights is the axis skin", "[kernel][skin][skin_lattice]") {
+  // Degree 1 along the axis over the band [-h, h]: w_1 = s exactly; the clamp is the profile's.
+  const double h = 0.7;
+  for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+    const SkinStage axis = elbow(m, 75.0, Vec3(0.2, 0.3, 1), h);
+    std::vector<double> v;
+    for (int i = 0; i <= 1; ++i)
+      for (int p = 0; p < 4; ++p) v.insert(v.end(), {1.0 - i, double(i)});
+    const SkinLatticeStage lat(m, {axis.bones()[0], axis.bones()[1]},
+                               SkinWeightLattice(Frame::axis_aligned(Vec3(-h, -2, -2), Vec3(h, 2, 2)), Degree{1, 1, 1}, 2, v));
+    for (const Vec3& x : samples(300, 3.0, 50)) {
+      CHECK((lat.map(x) - axis.map(x)).norm() <= kMapTolerance);
+      if (std::abs(std::abs(x.x()) - h) > 1e-9 && std::abs(x.y()) < 2 && std::abs(x.z()) < 2)
+        CHECK((lat.jacobian(x) - axis.jacobian(x)).norm() <= 1e-12);
+    }
+  }
+}
+
+TEST_CASE("skin lattice: the certificate never says valid where dense samples find det J <= 0",
+          "[kernel][skin][skin_lattice][certificate]") {
+  // Random LBS fields (2-3 bones, rotations up to 20°-150°, degrees 1-3), half with the boundary one bone's; the
+  // solid's box inside the weight box, the weight box itself, or larger. det J sampled on 9³ points of the solid's
+  // box: a sample <= 0 forbids valid; a fold's point must fold; both verdicts occur.
+  std::mt19937_64 rng(60);
+  std::uniform_int_distribution<int> deg(1, 3), nb(2, 3), pick(0, 2);
+  std::uniform_real_distribution<double> angle(20.0, 150.0);
+  int valid = 0, folds = 0, undecided = 0, sampled_folds = 0;
+  const Frame wb = weight_box();
+  for (int trial = 0; trial < 120; ++trial) {
+    const int boundary = trial % 2 == 0 ? 0 : -1;
+    // A one-bone boundary needs degree 2 or more in every direction for a control point inside.
+    const int lo_deg = boundary >= 0 ? 2 : 1;
+    const Degree dd{std::max(lo_deg, deg(rng)), std::max(lo_deg, deg(rng)), std::max(lo_deg, deg(rng))};
+    const int bones = nb(rng);
+    const SkinLatticeStage s = lattice_skin(SkinMethod::Linear, bones, dd, 100 + trial, boundary, angle(rng));
+    const int which = pick(rng);
+    const Vec3 lo = which == 0 ? Vec3(0.2, 0.25, 0.3) : which == 1 ? Vec3::Zero() : Vec3(-0.3, -0.2, -0.25);
+    const Vec3 hi = which == 0 ? Vec3(0.8, 0.7, 0.75) : which == 1 ? Vec3::Ones() : Vec3(1.2, 1.3, 1.25);
+    const Frame solid(wb.to_world(lo), wb.axes() * (hi - lo).asDiagonal());
+    ffd::kernel::CertifyOptions opt;
+    opt.max_patch_pairs = 200000;  // the boundary-embedding rule of the LBS lattice, kept short for the test
+    const ffd::kernel::ValidityReport r = s.certify_within(solid, opt);
+    double min_det = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 8; ++i)
+      for (int j = 0; j <= 8; ++j)
+        for (int k = 0; k <= 8; ++k) min_det = std::min(min_det, s.jacobian(solid.to_world(Vec3(i, j, k) / 8.0)).determinant());
+    INFO("trial " << trial << " degree " << dd[0] << dd[1] << dd[2] << " bones " << bones << " boundary " << boundary
+                  << " box " << which << " rule " << r.rule << ": " << r.detail << " min det " << min_det);
+    if (min_det <= 0.0) {
+      ++sampled_folds;
+      CHECK(r.verdict != Verdict::Valid);
+      CHECK_FALSE(r.jacobian_positive);
+    }
+    if (r.jacobian_positive) CHECK(r.min_det_lower_bound <= min_det);
+    if (r.verdict == Verdict::Fold) {
+      REQUIRE_FALSE(r.folds.empty());
+      CHECK(s.jacobian(r.folds.front().point).determinant() <= 1e-9);
+      CHECK(ffd::kernel::in_unit_cube(solid.to_local(r.folds.front().point), 1e-9));
+      ++folds;
+    }
+    if (r.verdict == Verdict::Valid) {
+      CHECK(r.rule.find("skin_lattice") != std::string::npos);
+      ++valid;
+    }
+    if (r.verdict == Verdict::Undecided) ++undecided;
+  }
+  if (std::getenv("FFD_SKIN_REPORT"))
+    std::printf("lattice certificates: %d valid, %d fold, %d undecided; %d with a sampled det J <= 0\n", valid, folds,
+                undecided, sampled_folds);
+  CHECK(valid > 0);
+  CHECK(folds > 0);
+  CHECK(sampled_folds > 0);
+}
+
+TEST_CASE("skin lattice: the boundary bone's motion outside the box; certify without a solid; DQS is undecided or folds",
+          "[kernel][skin][skin_lattice][certificate]") {
+  const SkinLatticeStage s = lattice_skin(SkinMethod::Linear, 2, Degree{2, 2, 2}, 70, 0, 10.0);
+  REQUIRE(s.weights().boundary_bone() == 0);
+  const Vec3 far = weight_box().to_world(Vec3(1.7, -0.4, 0.5));
+  CHECK((s.map(far) - s.bone_map(0, far)).norm() <= kMapTolerance);
+  // Small rotations, one-bone boundary: valid alone (no solid needed), and for a box far away too.
+  const ffd::kernel::ValidityReport alone = s.certify();
+  INFO(alone.rule << ": " << alone.detail);
+  CHECK(alone.verdict == Verdict::Valid);
+  CHECK(s.certify_within(Frame::axis_aligned(Vec3(10, 10, 10), Vec3(11, 11, 11))).verdict == Verdict::Valid);
+  // A field whose boundary is not one bone's needs the solid; a solid beyond the box is undecided.
+  const SkinLatticeStage g = lattice_skin(SkinMethod::Linear, 2, Degree{2, 2, 2}, 71, -1, 10.0);
+  CHECK(g.certify().verdict == Verdict::Undecided);
+  CHECK(g.certify().rule == "skin_needs_solid");
+  CHECK(g.certify_within(Frame::axis_aligned(Vec3(-3, -3, -3), Vec3(3, 3, 3))).verdict != Verdict::Valid);
+  // DQS: no bound — undecided, or a fold at a sample with det J <= 0.
+  const SkinLatticeStage q = lattice_skin(SkinMethod::DualQuaternion, 2, Degree{2, 2, 2}, 72, 0, 30.0);
+  const ffd::kernel::ValidityReport rq = q.certify_within(weight_box());
+  CHECK(rq.verdict == Verdict::Undecided);
+  CHECK(rq.rule.find("skin_lattice_dqs") != std::string::npos);
+  // A sharp DQS joint: bone 1 turned 170° over a thin slab of the box.
+  std::vector<double> v;
+  for (int i = 0; i <= 1; ++i)
+    for (int p = 0; p < 4; ++p) v.insert(v.end(), {1.0 - i, double(i)});
+  const SkinLatticeStage sharp(SkinMethod::DualQuaternion, {bone(0.0, Vec3::UnitZ()), bone(170.0, Vec3::UnitZ())},
+                               SkinWeightLattice(Frame::axis_aligned(Vec3(-0.05, -1, -1), Vec3(0.05, 1, 1)),
+                                                 Degree{1, 1, 1}, 2, v));
+  const ffd::kernel::ValidityReport rs = sharp.certify_within(Frame::axis_aligned(Vec3(-1, -1, -0.5), Vec3(1, 1, 0.5)));
+  CHECK(rs.verdict == Verdict::Fold);
+  REQUIRE_FALSE(rs.folds.empty());
+  CHECK(sharp.jacobian(rs.folds.front().point).determinant() <= 0.0);
+  // Rigid bones: one motion, valid.
+  const SkinLatticeStage rigid(SkinMethod::Linear, {bone(20.0, Vec3::UnitX()), bone(20.0, Vec3::UnitX())},
+                               SkinWeightLattice(weight_box(), Degree{1, 1, 1}, 2, v));
+  CHECK(rigid.certify().verdict == Verdict::Valid);
+  CHECK(rigid.kink_planes().empty());
+  CHECK(s.kink_planes().size() == 6);
 }

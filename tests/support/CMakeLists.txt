@@ -5,6 +5,7 @@ add_library(ffd_test_support STATIC
   random_lattice.cpp
   bent_lattices.cpp
   mesh_shapes.cpp
+  reference_skin.cpp
 )
 target_include_directories(ffd_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(ffd_test_support PUBLIC ffd_kernel ffd_solids_core)

@@ -10,8 +10,14 @@
 // cross-section symmetric about the x axis is 1 - 2(1 - cos θ) u(1 - u) + (1 - cos θ)(2u - 1)²/2 for the bend (the
 // terms odd in y drop) and 1 - 2(1 - cos θ) u(1 - u) for the twist; over u in [0, 1] these average 1 - (1 - cos θ)/6
 // and 1 - (1 - cos θ)/3. The tails are rigid. So the loss is relative to the band's volume, whatever h and A.
+//
+// The lattice weight field: a field that reproduces the linear axis weights (degree 1 or 3 along the axis over the
+// band) gives the axis skin's volumes to 1e-12, split at the weight box's six face planes; and a field whose boundary
+// is one bone's, certified valid, gives the volume of a box inside it equal to the Gauss–Legendre integral of its
+// polynomial det J (exact at 5 points per direction for degree (2, 2, 2) weights: det J has degree 8).
 #include "ffd/kernel/stack.hpp"
 #include "ffd/kernel/stages/skin/skin.hpp"
+#include "ffd/kernel/stages/skin/skin_lattice.hpp"
 #include "ffd/solids/core/validity.hpp"
 #include "ffd/solids/mesh/mass.hpp"
 #include "support/mesh_shapes.hpp"
@@ -160,4 +166,84 @@ TEST_CASE("skin mass: a DQS fold at a sharp bend with a narrow band is refused, 
   CHECK(rel(volume(box, stack, true), 6.0) <= kClosedForm);
   CHECK(verdict(box, stack) == ffd::kernel::Verdict::Fold);
   CHECK_THROWS_AS(volume(box, stack, false), ffd::solids::InvalidDeformation);
+}
+
+namespace {
+
+using ffd::kernel::Degree;
+using ffd::kernel::Frame;
+using ffd::kernel::SkinLatticeStage;
+using ffd::kernel::SkinWeightLattice;
+
+// The elbow's weights as a lattice over the band [-h, h] × [-1, 1]², degree `along` in x (values i/along reproduce
+// w = (x + h)/2h exactly), 1 across.
+DeformationStack lattice_elbow(SkinMethod method, double degrees, const Vec3& axis, double h, int along) {
+  Bone b0, b1;
+  b1.rotation_degrees = degrees;
+  b1.axis = axis;
+  std::vector<double> v;
+  for (int i = 0; i <= along; ++i)
+    for (int p = 0; p < 4; ++p) v.insert(v.end(), {1.0 - double(i) / along, double(i) / along});
+  DeformationStack s;
+  s.push_back(std::make_unique<SkinLatticeStage>(
+      method, std::vector<Bone>{b0, b1},
+      SkinWeightLattice(Frame::axis_aligned(Vec3(-h, -1, -1), Vec3(h, 1, 1)), Degree{along, 1, 1}, 2, v), "elbow"));
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("skin mass: a lattice field reproducing the axis weights gives the axis skin's volume to 1e-12",
+          "[solids][mesh_mass][skin][skin_lattice]") {
+  // The same-path figure for both fields, and the closed form (1e-10): the lattice skin's kinks are its box's faces.
+  constexpr double kSameField = 1e-12;
+  const double h = 1.0;
+  const TriangleMesh box = ffd::solids::box_mesh({-kHalfLength, -0.5, -0.5}, {kHalfLength, 0.5, 0.5}, 2);
+  for (int along : {1, 3})
+    for (double deg : {30.0, 90.0, 150.0}) {
+      INFO("bend " << deg << " degree along the axis " << along);
+      const double c = std::cos(deg * kPi / 180.0);
+      const double axis_volume = volume(box, elbow(SkinMethod::Linear, deg, Vec3::UnitZ(), h), true);
+      const double lattice_volume = volume(box, lattice_elbow(SkinMethod::Linear, deg, Vec3::UnitZ(), h, along), true);
+      CHECK(rel(lattice_volume, axis_volume) <= kSameField);
+      CHECK(rel(lattice_volume, 6.0 - 2.0 * (1 - c) / 6) <= kClosedForm);
+    }
+  const double twist = volume(box, lattice_elbow(SkinMethod::Linear, 90.0, Vec3::UnitX(), h, 1), true);
+  CHECK(rel(twist, 6.0 - 2.0 / 3) <= kClosedForm);
+  const double dqs = volume(box, lattice_elbow(SkinMethod::DualQuaternion, 90.0, Vec3::UnitZ(), h, 1), true);
+  CHECK(rel(dqs, 6.0) <= kClosedForm);
+}
+
+TEST_CASE("skin mass: a certified lattice skin's volume equals the Gauss-Legendre integral of det J",
+          "[solids][mesh_mass][skin][skin_lattice]") {
+  // Bone 0 fixed on the boundary of the weight box [-1, 1]³, bone 1 (turned 25° about a tilted axis through
+  // (0.1, 0, 0)) owning the middle control point of a degree (2, 2, 2) field: LBS det J is a polynomial of degree
+  // (8, 8, 8) in the box, so 5-point Gauss–Legendre per direction integrates it exactly over the solid [-0.6, 0.7]³.
+  Bone b0, b1;
+  b1.rotation_degrees = 25.0;
+  b1.axis = Vec3(0.3, -0.2, 1.0);
+  b1.pivot = Vec3(0.1, 0.0, 0.0);
+  std::vector<double> v;
+  for (int p = 0; p < 27; ++p) v.insert(v.end(), {p == 13 ? 0.0 : 1.0, p == 13 ? 1.0 : 0.0});
+  DeformationStack stack;
+  stack.push_back(std::make_unique<SkinLatticeStage>(
+      SkinMethod::Linear, std::vector<Bone>{b0, b1},
+      SkinWeightLattice(Frame::axis_aligned(Vec3(-1, -1, -1), Vec3(1, 1, 1)), Degree{2, 2, 2}, 2, v)));
+  const Vec3 lo(-0.6, -0.6, -0.6), hi(0.7, 0.7, 0.7);
+  const TriangleMesh solid = ffd::solids::box_mesh(lo, hi, 2);
+  REQUIRE(verdict(solid, stack) == ffd::kernel::Verdict::Valid);
+  constexpr double kNodes[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+  constexpr double kWeights[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                                  0.2369268850561891};
+  double integral = 0.0;
+  const Vec3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 5; ++k) {
+        const Vec3 x = mid + half.cwiseProduct(Vec3(kNodes[i], kNodes[j], kNodes[k]));
+        integral += kWeights[i] * kWeights[j] * kWeights[k] * stack.stage(0).jacobian(x).determinant();
+      }
+  integral *= half.prod();
+  CHECK(std::abs(integral - (hi - lo).prod()) > 1e-5);  // the skin changes the volume: the check can fail
+  CHECK(rel(volume(solid, stack, false), integral) <= kClosedForm);
 }
