@@ -144,7 +144,10 @@ void SkinWeightLattice::evaluate(const Vec3& x, double* w, Vec3* grad) const {
     clamped[a] = !(raw[a] >= -kFaceSlack && raw[a] <= 1.0 + kFaceSlack);
   }
   double b[3][kMaxDegree + 1], db[3][kMaxDegree + 1];
-  for (int a = 0; a < 3; ++a) bernstein_basis_and_derivative(degree_[a], stu[a], b[a], db[a]);
+  for (int a = 0; a < 3; ++a) {
+    if (grad) bernstein_basis_and_derivative(degree_[a], stu[a], b[a], db[a]);
+    else bernstein_basis(degree_[a], stu[a], b[a]);
+  }
   std::fill(w, w + bones_, 0.0);
   // Local gradients first (bones_ <= kMaxBones: no allocation).
   Vec3 local[kMaxBones];
