@@ -1,12 +1,15 @@
 // Skin stage benchmarks (rates in points/s via SetItemsProcessed, x_ref against the tricubic reference as in
 // bench_kernel.cpp): the forward map of the two-bone elbow by LBS and by DQS on 1M points of a bar 10 long and
 // 2 × 2 across whose middle 6 are the band, the rest split between the rigid tails (through the generic TBB batch
-// path, one point at a time). With FFD_BENCH_SMOKE=1, 10k points.
+// path, one point at a time). forward_lbs2_lattice_double: the same bones and points with a lattice weight field of
+// degree (1, 1, 3) over the band's box (values i/3 along the axis: the same linear weights, so the same map), the
+// cost of the Bernstein weight field. With FFD_BENCH_SMOKE=1, 10k points.
 #include "support/random_lattice.hpp"
 #include "tricubic_reference.hpp"
 
 #include "ffd/kernel/axial.hpp"
 #include "ffd/kernel/stages/skin/skin.hpp"
+#include "ffd/kernel/stages/skin/skin_lattice.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -71,7 +74,27 @@ const SkinStage& elbow(SkinMethod method) {
   return method == SkinMethod::Linear ? lbs : dqs;
 }
 
-void forward(benchmark::State& state, const SkinStage& stage) {
+// The elbow's bones with its linear weights as a lattice field over the band's box (d, e in [-1, 1], z in [0, 6]).
+const ffd::kernel::SkinLatticeStage& lattice_elbow() {
+  static const ffd::kernel::SkinLatticeStage s = [] {
+    const AxialFrame f = bar_frame();
+    const SkinStage& axis = elbow(SkinMethod::Linear);
+    ffd::kernel::Mat3 M;
+    M.col(0) = 2.0 * f.toward();
+    M.col(1) = 2.0 * f.side();
+    M.col(2) = 6.0 * f.axis();
+    const ffd::kernel::Frame box(f.to_world(Vec3(-1, -1, 0)), M);
+    std::vector<double> v;
+    for (int i = 0; i <= 1; ++i)
+      for (int j = 0; j <= 1; ++j)
+        for (int k = 0; k <= 3; ++k) v.insert(v.end(), {1.0 - k / 3.0, k / 3.0});
+    return ffd::kernel::SkinLatticeStage(SkinMethod::Linear, {axis.bones()[0], axis.bones()[1]},
+                                         ffd::kernel::SkinWeightLattice(box, {1, 1, 3}, 2, v));
+  }();
+  return s;
+}
+
+void forward(benchmark::State& state, const ffd::kernel::Stage& stage) {
   Points& p = points();
   const std::size_t n = p.in.size() / 3;
   const double ref = ffd::bench::tricubic_reference().rate();
@@ -86,8 +109,10 @@ void forward(benchmark::State& state, const SkinStage& stage) {
 
 void forward_lbs2_double(benchmark::State& state) { forward(state, elbow(SkinMethod::Linear)); }
 void forward_dqs2_double(benchmark::State& state) { forward(state, elbow(SkinMethod::DualQuaternion)); }
+void forward_lbs2_lattice_double(benchmark::State& state) { forward(state, lattice_elbow()); }
 
 }  // namespace
 
 BENCHMARK(forward_lbs2_double)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(forward_dqs2_double)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(forward_lbs2_lattice_double)->Unit(benchmark::kMillisecond)->UseRealTime();
