@@ -553,7 +553,7 @@ TEST_CASE("skin lattice: the certificate never says valid where dense samples fi
   CHECK(sampled_folds > 0);
 }
 
-TEST_CASE("skin lattice: the boundary bone's motion outside the box; certify without a solid; DQS is undecided or folds",
+TEST_CASE("skin lattice: the boundary bone's motion outside the box, certify without a solid, DQS undecided or folding",
           "[kernel][skin][skin_lattice][certificate]") {
   const SkinLatticeStage s = lattice_skin(SkinMethod::Linear, 2, Degree{2, 2, 2}, 70, 0, 10.0);
   REQUIRE(s.weights().boundary_bone() == 0);
