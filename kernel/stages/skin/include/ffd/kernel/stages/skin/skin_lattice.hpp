@@ -75,8 +75,8 @@ class SkinWeightLattice {
 class SkinLatticeStage final : public Stage {
  public:
   /// Throws InvalidArgument for a bone count that differs from the field's, a bone as SkinStage refuses it, or (DQS)
-  /// bones whose rotations cannot be blended: no direction e with e·r_j >= kMinBlendNorm for every sign-aligned r_j
-  /// (the blend's rotation part could vanish).
+  /// bones whose rotations may not blend: neither e = r_0 nor e = their normalised mean has e·r_j >= kMinBlendNorm for
+  /// every sign-aligned r_j (then |Σ w_j r_j| >= min_j e·r_j is not proven away from 0).
   SkinLatticeStage(SkinMethod method, std::vector<Bone> bones, SkinWeightLattice weights, std::string name = {});
 
   /// The DQS guard above: the blend's |b_r| is at least this lower bound's value.
