@@ -553,7 +553,54 @@ TEST_CASE("skin lattice: the certificate never says valid where dense samples fi
   CHECK(sampled_folds > 0);
 }
 
-TEST_CASE("skin lattice: the boundary bone's motion outside the box, certify without a solid, DQS undecided or folding",
+TEST_CASE("skin lattice: the DQS certificate never says valid where dense samples find det J <= 0",
+          "[kernel][skin][skin_lattice][certificate]") {
+  // Random DQS fields (2-3 bones, rotations up to 5°-90°, degrees 2-3, half with the boundary one bone's), the solid's
+  // box as in the LBS case: valid only by the gradient bound with a one-bone boundary, never where a sample folds.
+  std::mt19937_64 rng(61);
+  std::uniform_int_distribution<int> deg(2, 3), nb(2, 3), pick(0, 2);
+  std::uniform_real_distribution<double> angle(5.0, 90.0);
+  int valid = 0, folds = 0, sampled_folds = 0;
+  const Frame wb = weight_box();
+  for (int trial = 0; trial < 60; ++trial) {
+    const int boundary = trial % 2 == 0 ? 0 : -1;
+    const Degree dd{deg(rng), deg(rng), deg(rng)};
+    const int bones = nb(rng);
+    const SkinLatticeStage s = lattice_skin(SkinMethod::DualQuaternion, bones, dd, 300 + trial, boundary, angle(rng));
+    const int which = pick(rng);
+    const Vec3 lo = which == 0 ? Vec3(0.2, 0.25, 0.3) : which == 1 ? Vec3::Zero() : Vec3(-0.3, -0.2, -0.25);
+    const Vec3 hi = which == 0 ? Vec3(0.8, 0.7, 0.75) : which == 1 ? Vec3::Ones() : Vec3(1.2, 1.3, 1.25);
+    const Frame solid(wb.to_world(lo), wb.axes() * (hi - lo).asDiagonal());
+    const ffd::kernel::ValidityReport r = s.certify_within(solid);
+    double min_det = std::numeric_limits<double>::infinity();
+    // Denser than the certificate's own probe (9³), so a fold the probe missed still forbids valid.
+    for (int i = 0; i <= 12; ++i)
+      for (int j = 0; j <= 12; ++j)
+        for (int k = 0; k <= 12; ++k)
+          min_det = std::min(min_det, s.jacobian(solid.to_world(Vec3(i, j, k) / 12.0)).determinant());
+    INFO("trial " << trial << " bones " << bones << " boundary " << boundary << " box " << which << " rule " << r.rule
+                  << ": " << r.detail << " min det " << min_det);
+    if (min_det <= 0.0) {
+      ++sampled_folds;
+      CHECK(r.verdict != Verdict::Valid);
+      CHECK_FALSE(r.jacobian_positive);
+    }
+    if (r.jacobian_positive) CHECK(r.min_det_lower_bound <= min_det);
+    if (r.verdict == Verdict::Fold) {
+      REQUIRE_FALSE(r.folds.empty());
+      CHECK(s.jacobian(r.folds.front().point).determinant() <= 1e-12);
+      ++folds;
+    }
+    if (r.verdict == Verdict::Valid) ++valid;
+  }
+  if (std::getenv("FFD_SKIN_REPORT"))
+    std::printf("DQS lattice certificates: %d valid, %d fold; %d with a sampled det J <= 0\n", valid, folds,
+                sampled_folds);
+  CHECK(valid > 0);
+  CHECK(folds > 0);
+}
+
+TEST_CASE("skin lattice: the boundary bone's motion outside the box, certify without a solid, DQS bound or undecided",
           "[kernel][skin][skin_lattice][certificate]") {
   const SkinLatticeStage s = lattice_skin(SkinMethod::Linear, 2, Degree{2, 2, 2}, 70, 0, 10.0);
   REQUIRE(s.weights().boundary_bone() == 0);
@@ -569,11 +616,14 @@ TEST_CASE("skin lattice: the boundary bone's motion outside the box, certify wit
   CHECK(g.certify().verdict == Verdict::Undecided);
   CHECK(g.certify().rule == "skin_needs_solid");
   CHECK(g.certify_within(Frame::axis_aligned(Vec3(-3, -3, -3), Vec3(3, 3, 3))).verdict != Verdict::Valid);
-  // DQS: no bound — undecided, or a fold at a sample with det J <= 0.
+  // DQS: the gradient bound (a sufficient condition) or undecided; a fold at a sample with det J <= 0.
   const SkinLatticeStage q = lattice_skin(SkinMethod::DualQuaternion, 2, Degree{2, 2, 2}, 72, 0, 30.0);
   const ffd::kernel::ValidityReport rq = q.certify_within(weight_box());
-  CHECK(rq.verdict == Verdict::Undecided);
+  CHECK(rq.verdict != Verdict::Fold);
   CHECK(rq.rule.find("skin_lattice_dqs") != std::string::npos);
+  const SkinLatticeStage gq = lattice_skin(SkinMethod::DualQuaternion, 2, Degree{2, 2, 2}, 73, -1, 5.0);
+  CHECK(gq.certify().rule == "skin_needs_solid");
+  CHECK(gq.certify_within(weight_box()).verdict == Verdict::Undecided);
   // A sharp DQS joint: bone 1 turned 170° over a thin slab of the box.
   std::vector<double> v;
   for (int i = 0; i <= 1; ++i)

@@ -395,31 +395,31 @@ double SkinLatticeStage::lipschitz_bound() const {
   return rigid_ ? 1.0 : std::numeric_limits<double>::infinity();
 }
 
+double SkinLatticeStage::dfdw_bound(int j, const std::array<Vec3, 8>& corners) const {
+  double u = 0.0;
+  if (method_ == SkinMethod::Linear) {
+    // T_j x - T_0 x is affine in x: its norm is convex, largest at a corner.
+    for (const Vec3& x : corners) u = std::max(u, (bone_map(j, x) - bone_map(0, x)).norm());
+    return u * (1.0 + kBoundSlack);
+  }
+  // As skin.cpp's dfdw_bound with δ = q̂_j - q̂_0 and n >= n_min: |R' x + t'| <= 2|r'||x| + 2(|d'| + |d||r'|), with
+  // |d| <= max |d_i| / n (b_d is a convex blend), doubled for the rounding of the few operations.
+  double xmax = 0.0;
+  for (const Vec3& x : corners) xmax = std::max(xmax, x.norm());
+  const Vec4 dr = q_[j].r - q_[0].r, dd = q_[j].d - q_[0].d;
+  double dmax = 0.0;
+  for (const DualQuaternion& q : q_) dmax = std::max(dmax, q.d.norm());
+  const double D = dmax / n_min_, rp = dr.norm() / n_min_, dp = (dd.norm() + D * dr.norm()) / n_min_;
+  return 2.0 * (2.0 * rp * xmax + 2.0 * (dp + D * rp));
+}
+
 double SkinLatticeStage::lipschitz_bound_within(const Frame& box) const {
   if (rigid_) return 1.0;
   // |J| <= |Jw| + Σ_{j>0} |∂F/∂w_j - ∂F/∂w_0| |∇w_j|, |Jw| <= 1 (a convex blend of rotations, or a rotation).
   std::array<Vec3, 8> corners;
-  double xmax = 0.0;
-  for (int c = 0; c < 8; ++c) {
-    corners[c] = box.to_world(Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
-    xmax = std::max(xmax, corners[c].norm());
-  }
+  for (int c = 0; c < 8; ++c) corners[c] = box.to_world(Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
   double sum = 0.0;
-  for (int j = 1; j < num_bones(); ++j) {
-    double u = 0.0;
-    if (method_ == SkinMethod::Linear) {
-      // T_j x - T_0 x is affine in x: its norm is convex, largest at a corner.
-      for (const Vec3& x : corners) u = std::max(u, (bone_map(j, x) - bone_map(0, x)).norm());
-    } else {
-      // As skin.cpp's dfdw_bound with δ = q̂_j - q̂_0 and n >= n_min: |R' x + t'| <= 2|r'||x| + 2(|d'| + |d||r'|).
-      const Vec4 dr = q_[j].r - q_[0].r, dd = q_[j].d - q_[0].d;
-      double dmax = 0.0;
-      for (const DualQuaternion& q : q_) dmax = std::max(dmax, q.d.norm());
-      const double D = dmax / n_min_, rp = dr.norm() / n_min_, dp = (dd.norm() + D * dr.norm()) / n_min_;
-      u = 2.0 * (2.0 * rp * xmax + 2.0 * (dp + D * rp));
-    }
-    sum += u * weights_.gradient_bounds()[j];
-  }
+  for (int j = 1; j < num_bones(); ++j) sum += dfdw_bound(j, corners) * weights_.gradient_bounds()[j];
   return (1.0 + sum) * (1.0 + kBoundSlack);
 }
 

@@ -19,14 +19,17 @@
 //    Otherwise, for a solid's box inside the weight box, injectivity on the box is the Bernstein lattice
 //    certificate's (boundary_embedding and the rest, kernel/stages/bernstein) applied to the LBS lattice; a solid
 //    reaching beyond the box of such a field is undecided.
-// 3. DQS is rational in the weights: no det J bound is implemented for lattice weights. det J is probed on a grid of
-//    the solid's box; a sample at or below its rounding is a Fold (a true value), else Undecided saying so.
+// 3. DQS is rational in the weights. det J is probed on a grid of the solid's box (a sample at or below its rounding
+//    is a Fold, a true value); det J > 0 is proven where J = R (I + E) has ‖E‖ <= Σ_j |∂F/∂w_j| |∇w_j| < 1 (bounds
+//    per sub-box, halved adaptively: a sufficient condition for slowly varying weights, dqs_pass), and with a
+//    one-bone boundary on the whole box the argument of 2 makes it Valid; otherwise Undecided.
 #include "ffd/kernel/stages/skin/skin_lattice.hpp"
 
 #include "ffd/kernel/bernstein/basis.hpp"
 #include "ffd/kernel/stages/bernstein/lattice.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -200,7 +203,7 @@ struct SkinLatticeCertifier {
       r.jacobian_positive = r.injective = true;
       return r;
     }
-    if (!solid && !(s.method() == SkinMethod::Linear && owner >= 0)) {
+    if (!solid && owner < 0) {
       r.verdict = Verdict::Undecided;
       r.rule = "skin_needs_solid";
       r.detail = "det J of a blend of different bones changes sign far enough from the bones' pivots; the certificate "
@@ -229,7 +232,7 @@ struct SkinLatticeCertifier {
       r.jacobian_positive = r.injective = true;
       return r;
     }
-    if (s.method() == SkinMethod::DualQuaternion) return dqs(*solid);
+    if (s.method() == SkinMethod::DualQuaternion) return dqs(solid);
 
     double delta = 0.0;
     const BernsteinLattice L = s.lbs_lattice(&delta);
@@ -332,32 +335,139 @@ struct SkinLatticeCertifier {
     return r;
   }
 
-  ValidityReport dqs(const Frame& solid) const {
-    ValidityReport r;
-    for (int i = 0; i < kProbeGrid; ++i)
-      for (int j = 0; j < kProbeGrid; ++j)
-        for (int k = 0; k < kProbeGrid; ++k) {
-          const Vec3 x = solid.to_world(Vec3(i, j, k) / double(kProbeGrid - 1));
-          double rounding = 0.0;
-          const double v = det_at(x, &rounding);
-          r.min_det_found = std::min(r.min_det_found, v);
-          if (v <= rounding && static_cast<int>(r.folds.size()) < opt.max_folds) r.folds.push_back({x, v});
+  // DQS: J = R (I + E), E = Σ_{j>0} (Rᵀ u_j) g_jᵀ with u_j = ∂F/∂w_j - ∂F/∂w_0 and g_j = ∇w_j, so
+  // ‖E‖₂ <= e = Σ_j |u_j| |g_j|, and e < 1 gives det J = det (I + E) >= (1 - e)³ > 0 (every eigenvalue of I + E is
+  // within e of 1). |u_j| <= SkinLatticeStage::dfdw_bound over a sub-box's corners; |g_j| <= |M⁻ᵀ|_F times the norm of
+  // the largest |coefficient| of the three derivative polynomials of w_j on the sub-box (split by de Casteljau).
+  struct GradPass {
+    bool proven = false;
+    double lower = std::numeric_limits<double>::infinity();
+    long boxes = 0;
+  };
+  GradPass dqs_pass(const Frame* solid) const {
+    const SkinWeightLattice& W = s.weights();
+    const Frame& wf = W.frame();
+    const Degree& d = W.degree();
+    const int nb = s.num_bones();
+    const auto at = [&](int i, int j, int k) { return (i * (d[1] + 1) + j) * (d[2] + 1) + k; };
+    struct GBox {
+      std::vector<BernsteinPoly3> g;  // (bone - 1) * 3 + direction
+      Vec3 lo, hi;
+      int depth;
+    };
+    GBox root{{}, Vec3::Zero(), Vec3::Ones(), 0};
+    for (int b = 1; b < nb; ++b)
+      for (int dir = 0; dir < 3; ++dir) {
+        Degree dd = d;
+        dd[dir] -= 1;
+        BernsteinPoly3 p(dd);
+        for (int i = 0; i <= dd[0]; ++i)
+          for (int j = 0; j <= dd[1]; ++j)
+            for (int k = 0; k <= dd[2]; ++k) {
+              int n[3] = {i, j, k};
+              n[dir] += 1;
+              p(i, j, k) = d[dir] * (W.value(at(n[0], n[1], n[2]), b) - W.value(at(i, j, k), b));
+            }
+        root.g.push_back(std::move(p));
+      }
+    const double minv = wf.inverse_axes().norm() * (1.0 + 1e-12);
+    const int max_depth = std::min(opt.max_depth, 15);
+    const long max_boxes = std::min(opt.max_boxes, 20000L);
+    GradPass r;
+    std::vector<GBox> stack{std::move(root)};
+    while (!stack.empty()) {
+      GBox b = std::move(stack.back());
+      stack.pop_back();
+      if (solid && !may_meet(wf, b.lo, b.hi, *solid)) continue;
+      ++r.boxes;
+      std::array<Vec3, 8> corners;
+      for (int c = 0; c < 8; ++c)
+        corners[c] = wf.to_world(Vec3((c & 1) ? b.hi[0] : b.lo[0], (c & 2) ? b.hi[1] : b.lo[1], (c & 4) ? b.hi[2] : b.lo[2]));
+      double e = 0.0;
+      for (int j = 1; j < nb; ++j) {
+        double g2 = 0.0;
+        for (int dir = 0; dir < 3; ++dir) {
+          const double m = b.g[(j - 1) * 3 + dir].max_abs_coefficient();
+          g2 += m * m;
         }
+        e += s.dfdw_bound(j, corners) * std::sqrt(g2) * minv;
+      }
+      e *= 1.0 + 1e-9;  // the rounding of the sums above
+      if (e < 1.0) {
+        r.lower = std::min(r.lower, (1.0 - e) * (1.0 - e) * (1.0 - e) * (1.0 - 1e-12));
+        continue;
+      }
+      if (b.depth >= max_depth || r.boxes >= max_boxes) return r;  // not proven
+      const int dir = widest(b.lo, b.hi);
+      GBox lo{{}, b.lo, b.hi, b.depth + 1}, hi{{}, b.lo, b.hi, b.depth + 1};
+      lo.hi[dir] = hi.lo[dir] = 0.5 * (b.lo[dir] + b.hi[dir]);
+      for (const BernsteinPoly3& p : b.g) {
+        if (p.degree()[dir] == 0) {  // constant along dir: both halves are the polynomial itself
+          lo.g.push_back(p);
+          hi.g.push_back(p);
+          continue;
+        }
+        auto h = p.split(dir, 0.5);
+        lo.g.push_back(std::move(h.first));
+        hi.g.push_back(std::move(h.second));
+      }
+      stack.push_back(std::move(hi));
+      stack.push_back(std::move(lo));
+    }
+    r.proven = true;
+    return r;
+  }
+
+  ValidityReport dqs(const Frame* solid) const {
+    ValidityReport r;
     std::ostringstream detail;
-    if (!r.folds.empty()) {
-      std::sort(r.folds.begin(), r.folds.end(), [](const Fold& a, const Fold& b) { return a.det < b.det; });
-      r.verdict = Verdict::Fold;
-      r.rule = "skin_lattice_dqs_samples";
-      detail << "det J <= 0 at " << r.folds.size() << " sample(s) of the solid's box (det J = " << r.folds.front().det
-             << ")";
+    if (solid) {
+      for (int i = 0; i < kProbeGrid; ++i)
+        for (int j = 0; j < kProbeGrid; ++j)
+          for (int k = 0; k < kProbeGrid; ++k) {
+            const Vec3 x = solid->to_world(Vec3(i, j, k) / double(kProbeGrid - 1));
+            double rounding = 0.0;
+            const double v = det_at(x, &rounding);
+            r.min_det_found = std::min(r.min_det_found, v);
+            if (v <= rounding && static_cast<int>(r.folds.size()) < opt.max_folds) r.folds.push_back({x, v});
+          }
+      if (!r.folds.empty()) {
+        std::sort(r.folds.begin(), r.folds.end(), [](const Fold& a, const Fold& b) { return a.det < b.det; });
+        r.verdict = Verdict::Fold;
+        r.rule = "skin_lattice_dqs_samples";
+        detail << "det J <= 0 at " << r.folds.size() << " sample(s) of the solid's box (det J = " << r.folds.front().det
+               << ")";
+        r.detail = detail.str();
+        return r;
+      }
+    }
+    const int owner = s.weights().boundary_bone();
+    // The rigid-boundary argument needs det J > 0 on the whole box; otherwise the solid's part is enough.
+    const GradPass p = dqs_pass(owner >= 0 ? nullptr : solid);
+    r.boxes_examined = p.boxes;
+    if (p.proven && owner >= 0) {
+      r.verdict = Verdict::Valid;
+      r.rule = "skin_lattice_dqs_gradient_bound+skin_lattice_rigid_boundary";
+      r.min_det_lower_bound = std::min(p.lower, 1.0 - 1e-12);
+      r.jacobian_positive = r.injective = true;
+      detail << "det J >= " << r.min_det_lower_bound << " on the weight box (Σ |∂F/∂w_j| |∇w_j| < 1 on " << p.boxes
+             << " sub-boxes); every boundary control point is bone " << owner
+             << "'s, so the map is its rigid motion on the boundary and outside the box";
       r.detail = detail.str();
       return r;
     }
     r.verdict = Verdict::Undecided;
-    r.rule = "skin_lattice_dqs(no bound)";
-    detail << "dual-quaternion skinning with lattice weights is rational in the weights and has no det J bound yet; "
-           << "det J >= " << r.min_det_found << " on " << kProbeGrid * kProbeGrid * kProbeGrid
-           << " samples of the solid's box (not a proof)";
+    if (p.proven) {
+      r.rule = "skin_lattice_dqs_gradient_bound+injectivity(not shown)";
+      detail << "det J >= " << p.lower << " on the solid's part of the weight box; the boundary control points are "
+             << "not one bone's and no injectivity rule for dual-quaternion lattice skins is implemented";
+    } else {
+      r.rule = "skin_lattice_dqs_gradient_bound(undecided)";
+      detail << "dual-quaternion skinning with lattice weights is rational in the weights: det J > 0 is proven only "
+             << "where Σ |∂F/∂w_j| |∇w_j| < 1, and that failed within " << p.boxes << " sub-boxes";
+      if (solid) detail << "; det J >= " << r.min_det_found << " on " << kProbeGrid * kProbeGrid * kProbeGrid
+                        << " samples of the solid's box (not a proof)";
+    }
     r.detail = detail.str();
     return r;
   }

@@ -21,6 +21,7 @@
 #include "ffd/kernel/stage.hpp"
 #include "ffd/kernel/stages/skin/skin.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -110,7 +111,7 @@ class SkinLatticeStage final : public Stage {
   /// the bones' inverses and the per-control-point blends' inverses, on the weight box grown to hold the start.
   InverseResult inverse(const Vec3& y, const InverseOptions& options = {}) const override;
   std::vector<Vec3> all_preimages(const Vec3& y, const InverseOptions& options = {}) const override;
-  /// Valid for rigid bones ("skin_rigid"); for LBS whose boundary control points are one bone's, the whole-box
+  /// Valid for rigid bones ("skin_rigid"); when the boundary control points are one bone's, the whole-box
   /// certificate (it needs no solid, skin_lattice_certificate.cpp); otherwise Undecided ("skin_needs_solid").
   ValidityReport certify(const CertifyOptions& options = {}) const override;
   /// The certificate for inputs in `box` (skin_lattice_certificate.cpp, docs/certificates.md "Skinning"). Never Valid
@@ -133,6 +134,8 @@ class SkinLatticeStage final : public Stage {
   // The blend at weights w (bones_.size() of them): y, the Jacobian at fixed weights, and ∂F/∂w_j - ∂F/∂w_0 for
   // each j (J = Jw + Σ_j dFdw[j] ⊗ ∇w_j; the ∂F/∂w_0 part cancels since Σ ∇w_j = 0).
   void blend_at(const Vec3& x, const double* w, Vec3* y, Mat3* Jw, Vec3* dFdw) const;
+  // An upper bound of |∂F/∂w_j - ∂F/∂w_0| over the parallelepiped with these world corners, for every convex weight.
+  double dfdw_bound(int j, const std::array<Vec3, 8>& corners) const;
   // Newton starts for y: the bones' inverses and the per-control-point blends' inverses, best first.
   std::vector<Vec3> starts(const Vec3& y, std::size_t max_starts) const;
   friend struct SkinLatticeCertifier;
