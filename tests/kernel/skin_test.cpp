@@ -240,7 +240,7 @@ TEST_CASE("skin: the certificate never says valid where dense samples find det J
   CHECK(folds > 0);
 }
 
-TEST_CASE("skin: twists and moderate bends are certified valid on the part; a bend alone is undecided",
+TEST_CASE("skin: twists and moderate bends are certified valid on the part, a bend alone is undecided",
           "[kernel][skin][certificate]") {
   const Frame box = Frame::axis_aligned(Vec3(-3, -0.5, -0.5), Vec3(3, 0.5, 0.5));
   for (SkinMethod m : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
