@@ -9,6 +9,14 @@ target_link_libraries(ffd_catch_main PUBLIC Catch2::Catch2)
 function(ffd_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   list(TRANSFORM T_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  # CTest splits a discovered test name at ';', so a case named with one never runs and passes silently.
+  foreach(src ${T_SOURCES})
+    file(STRINGS ${src} bad REGEX "TEST_CASE\\(\"[^\"]*;")
+    if(bad)
+      message(FATAL_ERROR "${src}: a TEST_CASE name contains ';', which CTest splits (the case would never run): "
+                          "use ',' instead")
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:ffd_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ffd_test_support ${T_LIBS})
   target_compile_definitions(${name} PRIVATE FFD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

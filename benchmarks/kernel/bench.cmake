@@ -6,4 +6,5 @@ ffd_add_benchmark(bench_kernel SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_kernel.cp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_skin.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_edit.cpp
                                         ${CMAKE_CURRENT_LIST_DIR}/bench_blend.cpp
+                                        ${CMAKE_CURRENT_LIST_DIR}/bench_shape_by_example.cpp
                   LIBS ffd_kernel ffd_test_support ffd_bench_reference TBB::tbb)

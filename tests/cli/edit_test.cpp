@@ -99,7 +99,7 @@ TEST_CASE("edit_cli: a fold-inducing drag exits 3 with t*, --clamp writes a cert
   CHECK(run("check " + quoted(out) + " --solid " + quoted(kPart)).code == 0);
 }
 
-TEST_CASE("edit_cli: drag --preserve-volume keeps the exact volume; preserve-volume restores it", "[cli][edit_cli]") {
+TEST_CASE("edit_cli: drag --preserve-volume keeps the exact volume, preserve-volume restores it", "[cli][edit_cli]") {
   const std::string fit = fitted(kBracket, "fit_vol.json");
   const double v0 = volume_of(kBracket, "");
   const std::string kept = path("kept.json"), plain = path("plain.json"), restored = path("restored.json");
@@ -151,7 +151,7 @@ TEST_CASE("edit_cli: pairs files, and refusals that name what is wrong", "[cli][
   CHECK(imp.err.find("ffd convert") != std::string::npos);
 }
 
-TEST_CASE("edit_cli: lattice points lists the net; lattice move moves only free points, certified", "[cli][edit_cli]") {
+TEST_CASE("edit_cli: lattice points lists the net, lattice move moves only free points, certified", "[cli][edit_cli]") {
   const std::string fit = fitted(kBracket, "fit_move.json");
   const auto p = run("lattice points " + quoted(fit) + " --json");
   REQUIRE(p.code == 0);

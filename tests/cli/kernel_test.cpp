@@ -199,7 +199,7 @@ TEST_CASE("ffd: subcommands have --help, and a missing or unknown subcommand is 
   CHECK(run_ffd("check").code == 2);  // STACK is required
 }
 
-TEST_CASE("ffd --version: the version and the SIMD target in use; FFD_SIMD forces a lower one or is refused",
+TEST_CASE("ffd --version: the version and the SIMD target in use, FFD_SIMD forces a lower one or is refused",
           "[cli][version]") {
   namespace bz = ffd::kernel::bernstein;
   struct Unset {

@@ -105,7 +105,7 @@ TEST_CASE("words: containment unchecked, undecided with a next step, did you mea
   CHECK(has(o.err, "(column 164)"));  // the key "colour", columns 157 to 164
 }
 
-TEST_CASE("words: mass states units and conventions; classify echoes points", "[cli][words]") {
+TEST_CASE("words: mass states units and conventions, classify echoes points", "[cli][words]") {
   const auto m = run("mass " + quoted(kMesh));
   REQUIRE(m.code == 0);
   CHECK(has(m.out, " mm^3\n"));

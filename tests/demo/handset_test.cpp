@@ -258,7 +258,7 @@ TEST_CASE("ffd --grid: every command that reads a .vdb solid takes the grid it n
   CHECK(run_ffd("check " + dir + "/fit.json --grid big", log) == 2);
 }
 
-TEST_CASE("demo: ffd render draws a solid, deformed and with its lattices; refuses what it cannot draw",
+TEST_CASE("demo: ffd render draws a solid, deformed and with its lattices, refuses what it cannot draw",
           "[solids][demo][cli]") {
   const std::string dir = tmp_dir("render");
   const std::string log = dir + "/log.txt";

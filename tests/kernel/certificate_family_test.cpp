@@ -299,7 +299,7 @@ TEST_CASE("certificate family: random global lattices are never valid where samp
   CHECK(decided_after_total >= 0.9 * total);
 }
 
-TEST_CASE("certificate: progress is reported on the calling thread only, monotone, to 1; false cancels",
+TEST_CASE("certificate: progress is reported on the calling thread only, monotone, to 1, false cancels",
           "[kernel][certificate][progress]") {
   // A twist past the near-affine rule: subdivision of det J, then the boundary embedding (docs/design.md §2).
   const BernsteinStage stage(ffd::test::twisted_bar(180.0));

@@ -390,7 +390,7 @@ TEST_CASE("inverse: the residual contract holds at the returned point next to a 
   }
 }
 
-TEST_CASE("inverse: the batch inverse reports progress on the calling thread only, monotone, to 1; false cancels",
+TEST_CASE("inverse: the batch inverse reports progress on the calling thread only, monotone, to 1, false cancels",
           "[kernel][inverse][progress]") {
   Rng rng(777);
   const BernsteinLattice lat = valid_lattice(rng, 0);

@@ -616,7 +616,7 @@ TEST_CASE("procedural: a bend is never valid without a solid, and certify_within
   CHECK(BendStage(random_axial_frame(rng), TrimProfile(0, 1, ProfileKind::Linear), 0.0).certify().verdict == Verdict::Valid);
 }
 
-TEST_CASE("procedural: past 180 degrees a box whose tails overlap is not valid; a short one is", "[kernel][procedural][certificate][bend]") {
+TEST_CASE("procedural: past 180 degrees a box whose tails overlap is not valid, a short one is", "[kernel][procedural][certificate][bend]") {
   Rng rng(12);
   for (const ProfileKind kind : kKinds)
     for (const double degrees : {270.0, -270.0, 200.0}) {

@@ -168,7 +168,7 @@ TEST_CASE("shape_by_example: weight bounds over a parameter box contain every sa
   }
 }
 
-TEST_CASE("shape_by_example: the stage at an example is that example's lattice; map, Jacobian, inverse",
+TEST_CASE("shape_by_example: the stage at an example is that example's lattice, map, Jacobian, inverse",
           "[kernel][sbe]") {
   Rng rng(1703);
   const Frame frame = ffd::test::random_frame(rng);

@@ -241,7 +241,7 @@ TEST_CASE("generic Newton: a twist round-trips to the residual contract and has 
   }
 }
 
-TEST_CASE("stage defaults: the batch inverse reports progress on the calling thread, monotone, to 1; false cancels",
+TEST_CASE("stage defaults: the batch inverse reports progress on the calling thread, monotone, to 1, false cancels",
           "[kernel][stage][progress]") {
   const TwistStage st(0.5);
   const Frame box = st.region();

@@ -180,7 +180,7 @@ TEST_CASE("mesh_classify: classify(F(x)) equals the class of x for random tricub
   }
 }
 
-TEST_CASE("mesh_classify: deformed surface points are on the boundary; no preimage is outside",
+TEST_CASE("mesh_classify: deformed surface points are on the boundary, no preimage is outside",
           "[solids][mesh_classify]") {
   ffd::test::Rng rng(2718);
   const TriangleMesh mesh = ffd::solids::sphere_mesh(Vec3(0, 0, 0), 1.0, 3);

@@ -332,7 +332,7 @@ TEST_CASE("mesh_mass: a later local stage whose box cuts the solid (a kink) gets
   CHECK(rep.properties.error_estimate < kKinkAccuracy);
 }
 
-TEST_CASE("mesh_mass: density scales mass and inertia; bad options throw", "[solids][mesh_mass]") {
+TEST_CASE("mesh_mass: density scales mass and inertia, bad options throw", "[solids][mesh_mass]") {
   const TriangleMesh box = ffd::solids::box_mesh({0, 0, 0}, {1, 2, 3});
   const auto a = mesh_mass_properties(box, DeformationStack{}, MassOptions{1.0}).properties;
   const auto b = mesh_mass_properties(box, DeformationStack{}, MassOptions{7.5}).properties;

@@ -174,7 +174,7 @@ TEST_CASE("procedural mass: a bend of a box symmetric about its neutral plane ke
   CHECK_THROWS_AS(mass(thick, stack), ffd::solids::InvalidDeformation);
 }
 
-TEST_CASE("procedural mass: stretches have the closed-form volume; preserve_volume keeps it",
+TEST_CASE("procedural mass: stretches have the closed-form volume, preserve_volume keeps it",
           "[solids][mesh_mass][procedural]") {
   const Motion g;
   const TriangleMesh part = moved(prism(10, 0.8, -1.0, 3.0, 3), g);
