@@ -223,7 +223,7 @@ TEST_CASE("mesh_mass: a 12-triangle cube and a 100k-triangle cube give the same 
   ffd::test::Rng rng(99);
   const Frame frame = centred_frame(Vec3(0.0, 0.0, 0.0), 4.0, ffd::test::random_rotation(rng));
   const auto stack = one_stage(ffd::test::displaced_lattice(rng, frame, {3, 3, 3}, 0.4, ffd::test::uniform_layers(1)));
-  for (const Vec3 lo : {Vec3(-1, -1, -1), Vec3(-0.5, -0.3, 0.4)}) {
+  for (const Vec3& lo : {Vec3(-1, -1, -1), Vec3(-0.5, -0.3, 0.4)}) {
     // The second cube sticks out of the lattice's (rotated) box: split along its faces.
     const Vec3 hi = lo + Vec3(2.0, 1.7, 1.9);
     const auto coarse = mesh_mass_properties(ffd::solids::box_mesh(lo, hi, 1), stack, MassOptions{});

@@ -73,7 +73,7 @@ struct MassOptions {
   double density = 1.0;
   /// Target relative accuracy of adaptive methods (exact methods ignore it).
   double relative_tolerance = 1e-10;
-  ProgressFn progress;
+  ProgressFn progress = {};
   /// The caller has already certified the stack for this solid (certify_for, ffd/solids/core/validity.hpp) and
   /// accepts the answer: the mass properties then skip their own check. Also for tests that measure a folded or
   /// uncertified map on purpose (the integrals are computed, but describe no solid).
