@@ -107,6 +107,7 @@ add_subdirectory(kernel)
 add_subdirectory(solids)
 add_subdirectory(io)
 add_subdirectory(demo)
+add_subdirectory(report)
 add_subdirectory(cli)
 
 if(FFD_BUILD_TESTS OR FFD_BUILD_BENCHMARKS)

@@ -1,7 +1,7 @@
 # The `ffd` program: argument parsing (CLI11) and calls into the libraries, nothing else.
 #   main.cpp, common.*   dispatch, exit codes, shared option handling
 #   commands/            one file per area; each registers its subcommands (common.hpp)
-#   report/              the one writer of each report (certificate, mass, warp), JSON and text (docs/cli.md)
+#   the reports themselves are the ffd_report library (report/), shared with the Python module
 add_executable(ffd
   main.cpp
   common.cpp
@@ -12,12 +12,7 @@ add_executable(ffd
   commands/demo.cpp
   commands/render.cpp
   commands/edit.cpp
-  report/json.cpp
-  report/certificate.cpp
-  report/mass.cpp
-  report/warp.cpp
-  report/edit.cpp
 )
 target_include_directories(ffd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ffd PRIVATE ffd_io ffd_solids ffd_demo CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ffd PRIVATE ffd_report ffd_io ffd_solids ffd_demo CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(ffd PRIVATE FFD_VERSION="${PROJECT_VERSION}")

@@ -78,15 +78,12 @@ void check_grid_option(const std::string& solid_path, const std::string& grid) {
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
-std::string format_double(double v) {
-  char buf[64];
-  // Shortest of %.15g/%.16g/%.17g that round-trips.
-  for (int p = 15; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
+namespace {
+bool g_report_printed = false;  // the program's one thread of command code sets and reads it
+}  // namespace
+
+void mark_json_report_printed() { g_report_printed = true; }
+bool json_report_printed() { return g_report_printed; }
 
 void print_mesh_warnings(const std::string& path, const io::MeshReadReport& report) {
   for (const std::string& w : report.warnings) std::cerr << "ffd: warning: " << path << ": " << w << "\n";

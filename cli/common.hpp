@@ -25,7 +25,11 @@ struct LevelSetOptions;
 struct TriangleMesh;
 }  // namespace ffd::solids
 
+namespace ffd::report {}  // the reports' writers (report/): used unqualified by every command
+
 namespace ffd::cli {
+
+using namespace ffd::report;
 
 /// Exit codes of docs/cli.md.
 enum ExitCode : int { kExitOk = 0, kExitInvalidInput = 1, kExitUsage = 2, kExitInvalidResult = 3 };
@@ -91,7 +95,9 @@ solids::TriangleMesh solid_mesh_of_level_set(const solids::VdbSolid& ls, double 
 std::unique_ptr<solids::VdbSolid> level_set_of_file(const std::string& in, const std::string& grid, double voxel,
                                                     solids::LevelSetOptions lo);
 
-/// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
-std::string format_double(double v);
+/// Set by a command once its --json report is on stdout: a failure after that (check's exit 3) prints no second
+/// object.
+void mark_json_report_printed();
+bool json_report_printed();
 
 }  // namespace ffd::cli

@@ -1,7 +1,7 @@
 // `ffd`: the command-line program (docs/cli.md). Parses, dispatches to the registered commands and maps
 // errors to exit codes: 1 invalid input, 2 usage, 3 the result would be invalid.
 #include "common.hpp"
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/kernel/bernstein/simd.hpp"

@@ -2,9 +2,9 @@
 // 1 invalid input (also a --voxel so small the level set would exceed --max-voxels), 2 usage, 3 the result would
 // not be a closed solid — nothing is written then.
 #include "common.hpp"
-#include "report/certificate.hpp"
-#include "report/json.hpp"
-#include "report/mass.hpp"
+#include "ffd/report/certificate.hpp"
+#include "ffd/report/json.hpp"
+#include "ffd/report/mass.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/implicit/file.hpp"

@@ -2,9 +2,9 @@
 // the certificate, the level sets, the warped mesh, the exact mass and the pictures. Exit code 3 when the handset
 // stack is not certified valid (nothing is written then).
 #include "common.hpp"
-#include "report/certificate.hpp"
-#include "report/json.hpp"
-#include "report/mass.hpp"
+#include "ffd/report/certificate.hpp"
+#include "ffd/report/json.hpp"
+#include "ffd/report/mass.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/implicit/file.hpp"

@@ -6,7 +6,7 @@
 // (det J > 0 for every fraction of it) and the written stack (solids::certify_for, with the solid when given). A path
 // that folds exits 3 with its largest certified fraction t*, or with --clamp writes that fraction.
 #include "common.hpp"
-#include "report/edit.hpp"
+#include "ffd/report/edit.hpp"
 
 #include "ffd/io/core/paths.hpp"
 #include "ffd/io/mesh/file.hpp"

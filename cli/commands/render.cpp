@@ -4,7 +4,7 @@
 // written), the level set is warped through it and ray cast with the demo's renderer (demo/render.hpp), the
 // lattice stages' control nets drawn over it with --lattices (each where the stages after it take it).
 #include "common.hpp"
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/demo/png.hpp"
 #include "ffd/demo/render.hpp"

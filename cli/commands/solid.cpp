@@ -2,9 +2,9 @@
 // implicit solids through the Solid interface, parse arguments, call the libraries and print; nothing else.
 // Exit codes: 0 success, 1 invalid input, 2 usage, 3 the stack is not certified valid for the solid.
 #include "common.hpp"
-#include "report/json.hpp"
-#include "report/edit.hpp"
-#include "report/mass.hpp"
+#include "ffd/report/json.hpp"
+#include "ffd/report/edit.hpp"
+#include "ffd/report/mass.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/mesh/file.hpp"

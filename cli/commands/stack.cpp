@@ -5,9 +5,9 @@
 // invalid. `check` exits 3 for every verdict other than `valid`, `undecided` included: an undecided stack
 // could not be certified, and a script that gates on the exit code must not treat it as safe.
 #include "common.hpp"
-#include "report/certificate.hpp"
-#include "report/edit.hpp"
-#include "report/json.hpp"
+#include "ffd/report/certificate.hpp"
+#include "ffd/report/edit.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/io/text/points.hpp"
 #include "ffd/io/solid/file.hpp"

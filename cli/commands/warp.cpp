@@ -4,8 +4,8 @@
 // (the stack is not certified valid, the solid crosses a global stage's box, the warped mesh would
 // self-intersect) — nothing is written then.
 #include "common.hpp"
-#include "report/json.hpp"
-#include "report/warp.hpp"
+#include "ffd/report/json.hpp"
+#include "ffd/report/warp.hpp"
 
 #include "ffd/io/core/errors.hpp"
 #include "ffd/io/mesh/file.hpp"

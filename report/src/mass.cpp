@@ -1,10 +1,9 @@
-#include "report/mass.hpp"
+#include "ffd/report/mass.hpp"
 
-#include "common.hpp"
 
 #include <sstream>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 Json mass_json(const solids::MassProperties& p) {
   Json j;
@@ -45,4 +44,4 @@ std::string mass_text(const solids::MassProperties& p, const std::string& units_
   return o.str();
 }
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

@@ -3,14 +3,14 @@
 // kind ("mesh": triangles, checks, chordal error; "level_set": voxels, the written grid's volume).
 #pragma once
 
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/solids/levelset/solid.hpp"
 #include "ffd/solids/mesh/warp.hpp"
 
 #include <string>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 struct WarpFiles {
   std::string input, output, stack, units;
@@ -23,4 +23,4 @@ Json mesh_warp_json(const WarpFiles& files, const solids::WarpReport& report);
 Json level_set_warp_json(const WarpFiles& files, const solids::VdbWarpResult& result, double voxel_size,
                          const solids::MassProperties& exact, const solids::MassProperties& written);
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

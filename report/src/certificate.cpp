@@ -1,6 +1,5 @@
-#include "report/certificate.hpp"
+#include "ffd/report/certificate.hpp"
 
-#include "common.hpp"
 
 #include "ffd/kernel/stages/bernstein/edit.hpp"
 
@@ -11,7 +10,7 @@
 
 #include <sstream>
 
-namespace ffd::cli {
+namespace ffd::report {
 namespace {
 
 // Where a fold is, for people who must fix it: its place in the stage's input space (where the solid is before
@@ -164,4 +163,4 @@ std::string certificate_text(const kernel::DeformationStack& stack, const solids
   return o.str();
 }
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

@@ -1,12 +1,11 @@
 // The edit report (report/edit.hpp).
-#include "report/edit.hpp"
+#include "ffd/report/edit.hpp"
 
-#include "common.hpp"
-#include "report/certificate.hpp"
+#include "ffd/report/certificate.hpp"
 
 #include <sstream>
 
-namespace ffd::cli {
+namespace ffd::report {
 namespace {
 
 Json optional_number(const std::optional<double>& v) { return v ? number_json(*v) : Json(nullptr); }
@@ -106,4 +105,4 @@ std::string edit_text(const kernel::EditResult& r, const EditOutcome& o) {
   return s.str();
 }
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

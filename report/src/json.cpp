@@ -1,8 +1,9 @@
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
-#include "common.hpp"
+#include <cstdio>
+#include <cstdlib>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 std::string point_text(const kernel::Vec3& p) {
   return "(" + format_double(p.x()) + ", " + format_double(p.y()) + ", " + format_double(p.z()) + ")";
@@ -30,11 +31,14 @@ Json error_json(int code, const std::string& message, const std::string& file, l
   return j;
 }
 
-namespace {
-bool g_report_printed = false;  // the program's one thread of command code sets and reads it
-}  // namespace
+std::string format_double(double v) {
+  char buf[64];
+  // Shortest of %.15g/%.16g/%.17g that round-trips.
+  for (int p = 15; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
 
-void mark_json_report_printed() { g_report_printed = true; }
-bool json_report_printed() { return g_report_printed; }
-
-}  // namespace ffd::cli
+}  // namespace ffd::report

@@ -1,7 +1,7 @@
 // The edit report: one schema (docs/cli.md "Edit report") for `ffd lattice drag` and `ffd lattice preserve-volume`.
 #pragma once
 
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/kernel/stages/bernstein/edit.hpp"
 #include "ffd/solids/core/validity.hpp"
@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 /// What the command did with the edit: the fraction of the move written (nullopt: nothing written), and the
 /// figures of what was written (or would have been).
@@ -38,4 +38,4 @@ Json lattice_report_json(const std::string& command, const std::string& input, c
 /// The same for people.
 std::string edit_text(const kernel::EditResult& result, const EditOutcome& outcome);
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

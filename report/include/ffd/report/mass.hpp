@@ -2,13 +2,13 @@
 // mass.json.
 #pragma once
 
-#include "report/json.hpp"
+#include "ffd/report/json.hpp"
 
 #include "ffd/solids/core/solid.hpp"
 
 #include <string>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 /// {"volume", "mass", "centroid", "inertia", "principal_moments", "principal_axes", "error_estimate", "method",
 /// "density"}: callers add what they know of the input (file, kind, stack, units).
@@ -19,4 +19,4 @@ Json mass_json(const solids::MassProperties& p);
 /// tessellation (the true deformed image of these triangles).
 std::string mass_text(const solids::MassProperties& p, const std::string& units = "mm");
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

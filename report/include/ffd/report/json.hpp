@@ -1,4 +1,5 @@
-// The small pieces every report of the `ffd` program is written with (docs/cli.md "Reports").
+// The small pieces every report of the `ffd` program is written with (docs/cli.md "Reports"). The reports are a
+// library (ffd_report) that the program and the Python module share, so both print the same objects.
 #pragma once
 
 #include "ffd/kernel/types.hpp"
@@ -8,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-namespace ffd::cli {
+namespace ffd::report {
 
 using Json = nlohmann::ordered_json;
 
@@ -34,9 +35,7 @@ inline Json path_json(const std::string& path) { return path.empty() || path == 
 /// {"error": {"code", "kind", "file", "line", "message"}}, `file` and `line` null when unknown.
 Json error_json(int code, const std::string& message, const std::string& file, long line);
 
-/// Set by a command once its --json report is on stdout: a failure after that (check's exit 3) prints no second
-/// object.
-void mark_json_report_printed();
-bool json_report_printed();
+/// Formats a double with full round-trip precision (17 significant digits, shortest form that round-trips).
+std::string format_double(double v);
 
-}  // namespace ffd::cli
+}  // namespace ffd::report

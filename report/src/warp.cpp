@@ -1,6 +1,6 @@
-#include "report/warp.hpp"
+#include "ffd/report/warp.hpp"
 
-namespace ffd::cli {
+namespace ffd::report {
 namespace {
 
 Json head(const WarpFiles& f, const char* kind, double volume_exact, double volume_exact_error, double seconds) {
@@ -51,4 +51,4 @@ Json level_set_warp_json(const WarpFiles& files, const solids::VdbWarpResult& r,
   return j;
 }
 
-}  // namespace ffd::cli
+}  // namespace ffd::report
