@@ -109,6 +109,8 @@ add_subdirectory(io)
 add_subdirectory(demo)
 add_subdirectory(report)
 add_subdirectory(cli)
+# The Python module, when pybind11 is installed (python/CMakeLists.txt).
+add_subdirectory(python)
 
 if(FFD_BUILD_TESTS OR FFD_BUILD_BENCHMARKS)
   add_subdirectory(tests/support)

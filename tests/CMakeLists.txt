@@ -69,3 +69,11 @@ ffd_add_test(ffd_test_bad_input
 foreach(t ffd_test_mesh ffd_test_volume ffd_test_cli ffd_test_bad_input)
   add_dependencies(${t} ffd)
 endforeach()
+
+# The Python module (python/): the interpreter's unittest on the built module, against the program's --json output
+# and a NumPy evaluation of the map.
+if(TARGET ffd_python)
+  add_test(NAME python:module COMMAND ${FFD_PYTHON_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
+  set_tests_properties(python:module PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${FFD_PYTHON_DIR};FFD_BIN=$<TARGET_FILE:ffd>;FFD_TEST_DATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data")
+endif()
