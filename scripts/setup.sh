@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project needs (idempotent, waits for the apt lock), then configures
-# and builds Release into build/. Usage: scripts/setup.sh [extra apt packages...]
+# and builds Release into build/. Usage: scripts/setup.sh [extra apt packages...]; FFD_SETUP_NO_BUILD=1 stops after
+# the packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -27,6 +28,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get -o DPkg::Lock::Timeout=900 install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+# FFD_SETUP_NO_BUILD=1: packages only (scripts/test.sh installs FreeCAD in the background while it builds).
+[ "${FFD_SETUP_NO_BUILD:-0}" != 1 ] || exit 0
 jobs="${FFD_JOBS:-$(nproc)}"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${FFD_CMAKE_ARGS:-} >/dev/null
 cmake --build build -j "$jobs"

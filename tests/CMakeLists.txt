@@ -71,9 +71,12 @@ foreach(t ffd_test_mesh ffd_test_volume ffd_test_cli ffd_test_bad_input)
 endforeach()
 
 # The Python module (python/): the interpreter's unittest on the built module, against the program's --json output
-# and a NumPy evaluation of the map.
+# and a NumPy evaluation of the map; and the FreeCAD macro under freecadcmd (skipped, exit 77, without FreeCAD).
 if(TARGET ffd_python)
   add_test(NAME python:module COMMAND ${FFD_PYTHON_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
   set_tests_properties(python:module PROPERTIES TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${FFD_PYTHON_DIR};FFD_BIN=$<TARGET_FILE:ffd>;FFD_TEST_DATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_test(NAME freecad:macro COMMAND ${FFD_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/freecad/run_macro_test.py)
+  set_tests_properties(freecad:macro PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 ENVIRONMENT
+    "FFD_PYTHON_DIR=${FFD_PYTHON_DIR};FFD_MACRO=${CMAKE_SOURCE_DIR}/integrations/freecad/FFDWarp.FCMacro")
 endif()
