@@ -6,6 +6,8 @@
 #include "ffd/kernel/bernstein/simd.hpp"
 #include "ffd/solids/core/validity.hpp"
 
+#include <pybind11/stl.h>
+
 namespace ffd::python {
 
 namespace {

@@ -103,6 +103,9 @@ def displaced_stack(seed=1, degree=(3, 2, 4), lo=(-1.0, -2.0, 0.0), hi=(3.0, 2.0
 
 
 class TestStack(unittest.TestCase):
+    def test_simd_target_is_one_of_the_supported(self):
+        self.assertIn(ffd.simd_target(), ffd.supported_simd_targets())
+
     def test_building_and_listing(self):
         s = ffd.Stack()
         self.assertEqual(len(s), 0)
