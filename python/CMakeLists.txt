@@ -23,7 +23,7 @@ if(Python_FOUND)
   find_package(pybind11 2.10 CONFIG)
 endif()
 if(NOT Python_FOUND OR NOT pybind11_FOUND)
-  message(STATUS "ffd: no Python module (install pybind11-dev python3-pybind11 python3-numpy: scripts/setup.sh)")
+  message(STATUS "ffd: no Python module (install pybind11-dev python3-pybind11 python3-numpy python3-dev: scripts/setup.sh)")
   return()
 endif()
 

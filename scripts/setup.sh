@@ -11,7 +11,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev python3-imath
   nlohmann-json3-dev libcli11-dev catch2 libbenchmark-dev libpng-dev lib3mf-dev libexpat1-dev
   libhwy-dev
-  pybind11-dev python3-pybind11 python3-numpy
+  pybind11-dev python3-pybind11 python3-numpy python3-dev
   clang-14 libfuzzer-14-dev llvm-14 time
   "$@"
 )
