@@ -8,6 +8,7 @@
 #   src/solids.cpp   mass_properties, classify, warp, lattice_fit, drag, preserve_volume
 # An instrumented build (sanitizers, fuzzing) has no module: its libraries cannot be loaded into an uninstrumented
 # interpreter.
+option(FFD_REQUIRE_PYTHON "Fail the configuration when the Python module cannot be built" OFF)
 if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
   return()
 endif()
@@ -23,6 +24,11 @@ if(Python_FOUND)
   find_package(pybind11 2.10 CONFIG)
 endif()
 if(NOT Python_FOUND OR NOT pybind11_FOUND)
+  # scripts/setup.sh asks for the module, so CI cannot pass without building and testing it.
+  if(FFD_REQUIRE_PYTHON)
+    message(FATAL_ERROR "FFD_REQUIRE_PYTHON: pybind11 2.10 or the Python 3 headers not found (install pybind11-dev "
+                        "python3-pybind11 python3-numpy python3-dev)")
+  endif()
   message(STATUS "ffd: no Python module (install pybind11-dev python3-pybind11 python3-numpy python3-dev: scripts/setup.sh)")
   return()
 endif()

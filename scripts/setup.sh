@@ -31,5 +31,5 @@ fi
 # FFD_SETUP_NO_BUILD=1: packages only (scripts/test.sh installs FreeCAD in the background while it builds).
 [ "${FFD_SETUP_NO_BUILD:-0}" != 1 ] || exit 0
 jobs="${FFD_JOBS:-$(nproc)}"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${FFD_CMAKE_ARGS:-} >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFFD_REQUIRE_PYTHON=ON ${FFD_CMAKE_ARGS:-} >/dev/null
 cmake --build build -j "$jobs"
