@@ -249,7 +249,8 @@ class TestMap(unittest.TestCase):
 
     def test_the_gil_is_released_during_a_batch(self):
         s = displaced_stack()
-        x = np.random.default_rng(1).uniform([-1, -2, 0], [3, 2, 1.5], size=(400_000, 3))
+        # Long enough (about 0.3 s here) that a stall of half of it is no scheduling hiccup of a loaded machine.
+        x = np.random.default_rng(1).uniform([-1, -2, 0], [3, 2, 1.5], size=(1_200_000, 3))
         t0 = time.perf_counter()
         s.jacobian(x)
         alone = time.perf_counter() - t0
