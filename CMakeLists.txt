@@ -124,3 +124,6 @@ if(FFD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+
+# cmake --install: the program, the libraries, their headers and the CMake package find_package(ffd) (docs/install.md).
+include(cmake/install.cmake)

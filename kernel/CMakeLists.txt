@@ -16,7 +16,7 @@ add_library(ffd_kernel STATIC
   src/bernstein/basis.cpp
   src/bernstein/eval.cpp
 )
-target_include_directories(ffd_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ffd_kernel PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ffd_kernel PUBLIC Eigen3::Eigen TBB::tbb PRIVATE hwy::hwy)
 # The evaluation core re-includes itself once per SIMD target (Highway's foreach_target): its path from src/.
 target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

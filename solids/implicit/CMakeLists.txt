@@ -6,5 +6,5 @@ add_library(ffd_solids_implicit STATIC
   src/solid.cpp
   src/mass.cpp
 )
-target_include_directories(ffd_solids_implicit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(ffd_solids_implicit PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ffd_solids_implicit PUBLIC ffd_solids_core)

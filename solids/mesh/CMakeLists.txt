@@ -15,7 +15,7 @@ add_library(ffd_solids_mesh_math OBJECT
   src/grid.cpp
   src/warp.cpp
 )
-target_include_directories(ffd_solids_mesh_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(ffd_solids_mesh_math PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
                                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ffd_solids_mesh_math PUBLIC ffd_solids_core TBB::tbb)
 # The mass properties (src/mass/, one concern per file): the integrand loops are written as fixed-width lane loops for
@@ -30,6 +30,6 @@ add_library(ffd_solids_mesh STATIC
   src/cgal/query.cpp
   $<TARGET_OBJECTS:ffd_solids_mesh_math>
 )
-target_include_directories(ffd_solids_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(ffd_solids_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ffd_solids_mesh PUBLIC ffd_solids_core TBB::tbb PRIVATE CGAL::CGAL CGAL::TBB_support)
