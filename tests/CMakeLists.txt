@@ -69,3 +69,13 @@ ffd_add_test(ffd_test_bad_input
 foreach(t ffd_test_mesh ffd_test_volume ffd_test_cli ffd_test_bad_input)
   add_dependencies(${t} ffd)
 endforeach()
+
+# The installed package (docs/install.md): the consumer links the exported static libraries with its own flags, so it
+# runs only in the uninstrumented builds.
+if(NOT (FFD_SANITIZE OR FFD_FUZZ))
+  include(GNUInstallDirs)
+  add_test(NAME install:consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CXX_COMPILER} "${CMAKE_GENERATOR}" ${CMAKE_INSTALL_LIBDIR})
+  set_tests_properties(install:consumer PROPERTIES TIMEOUT 600)
+endif()
