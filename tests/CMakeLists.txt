@@ -70,8 +70,9 @@ foreach(t ffd_test_mesh ffd_test_volume ffd_test_cli ffd_test_bad_input)
   add_dependencies(${t} ffd)
 endforeach()
 
-# The installed package (docs/install.md): the consumer links the exported static libraries with its own flags, so it
-# runs only in the uninstrumented builds.
+# The installed package and the examples (docs/install.md). The consumer links the exported static libraries with
+# its own flags, so it runs only in the uninstrumented builds; the OpenSCAD workflow exits 77 (skipped) without
+# openscad.
 if(NOT (FFD_SANITIZE OR FFD_FUZZ))
   include(GNUInstallDirs)
   add_test(NAME install:consumer
@@ -79,3 +80,7 @@ if(NOT (FFD_SANITIZE OR FFD_FUZZ))
                    ${CMAKE_CXX_COMPILER} "${CMAKE_GENERATOR}" ${CMAKE_INSTALL_LIBDIR})
   set_tests_properties(install:consumer PROPERTIES TIMEOUT 600)
 endif()
+add_test(NAME examples:openscad
+         COMMAND bash ${PROJECT_SOURCE_DIR}/examples/openscad/run.sh --ffd $<TARGET_FILE:ffd>
+                 --out ${CMAKE_BINARY_DIR}/test-tmp/examples/openscad)
+set_tests_properties(examples:openscad PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
