@@ -37,6 +37,22 @@ ubsan_options="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/san
 # ThreadSanitizer: the first report ends the test binary with exit code 66, so the ctest case fails.
 tsan_options="halt_on_error=1:exitcode=66:second_deadlock_stack=1:print_suppressions=0:suppressions=$root/scripts/sanitizers/tsan.supp"
 
+# With the ASan part, the TSan tree builds beside it from the start (build-tsan/build.log): each build alone leaves a
+# core idle while make links or waits on its last translation units, and the ASan tests (a few long ones) use about
+# one core; side by side the two keep both cores busy (docs/reliability.md "CI time"). FFD_TSAN_BESIDE=0: one after
+# the other, as before.
+tsan_configure() {
+  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_TSAN=ON -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
+}
+tsan_build_pid=""
+if want tsan && want asan && [ "${FFD_TSAN_BESIDE:-1}" = 1 ]; then
+  tsan_configure
+  tsan_build_start=$(date +%s)
+  cmake --build build-tsan -j "$jobs" --target ffd_test_tsan >build-tsan/build.log 2>&1 &
+  tsan_build_pid=$!
+  trap 'kill "$tsan_build_pid" 2>/dev/null || true' EXIT
+fi
+
 if want asan; then
   # Nothing is excluded: the certificate test that once failed only in this build did so because GCC's SLP
   # vectoriser miscompiled the Release build's test lattice (CMakeLists.txt); FFD_SANITIZE_EXCLUDE (ctest -E).
@@ -50,7 +66,7 @@ if want asan; then
     asan_targets=(all)
     default_tests=""
   else
-    asan_targets=(ffd_test_kernel ffd_test_io)
+    asan_targets=(ffd_sanitizer_tests)  # ffd_test_kernel and ffd_test_io, as one make goal (tests/CMakeLists.txt)
     default_tests="^ffd_test_(kernel|io):"
   fi
   tests=${FFD_SANITIZE_TESTS-$default_tests}
@@ -74,10 +90,22 @@ if want tsan; then
   # One test binary of the multi-threaded paths (tests/tsan/tests.cmake): kernel batches, level-set warp and
   # mass, mesh mass, the progress contract. TBB's handoffs are made visible to TSan by the annotation library
   # linked into it (tests/tsan/tbb_annotations.cpp); scripts/sanitizers/tsan.supp lists third-party reports.
-  part_begin
-  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFFD_TSAN=ON -DFFD_BUILD_BENCHMARKS=OFF >/dev/null
-  cmake --build build-tsan -j "$jobs" --target ffd_test_tsan
-  part_end "tsan build"
+  if [ -n "$tsan_build_pid" ]; then
+    tsan_build_rc=0
+    wait "$tsan_build_pid" || tsan_build_rc=$?
+    trap - EXIT
+    summary+=("tsan build $(($(date +%s) - tsan_build_start)) s wall, beside the sanitizer part")
+    if [ "$tsan_build_rc" -ne 0 ]; then
+      tail -50 build-tsan/build.log
+      echo "reliability.sh: the ThreadSanitizer build failed (build-tsan/build.log)" >&2
+      exit "$tsan_build_rc"
+    fi
+  else
+    part_begin
+    tsan_configure
+    cmake --build build-tsan -j "$jobs" --target ffd_test_tsan
+    part_end "tsan build"
+  fi
   # Excluded by default: the two implicit/VDB/mesh agreement tests, which take over 10 minutes each under TSan
   # (dense classification sweeps); the other level-set tests run the same conversion, warp and mass code.
   tsan_exclude=${FFD_TSAN_EXCLUDE-agree}

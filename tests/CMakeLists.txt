@@ -40,6 +40,12 @@ ffd_add_test(ffd_test_io
           io/stack/skin_test.cpp io/text/points_test.cpp
   LIBS ffd_io_json ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
 
+# The two binaries of the sanitizer part of CI (scripts/reliability.sh) as one goal: make builds the goals of one
+# command line one after another, each ending on one core, while one goal lets the io libraries fill the second core
+# during the kernel's build.
+add_custom_target(ffd_sanitizer_tests)
+add_dependencies(ffd_sanitizer_tests ffd_test_kernel ffd_test_io)
+
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
   SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
