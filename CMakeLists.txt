@@ -70,7 +70,7 @@ if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
   add_compile_options($<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
   # -O1 (after RelWithDebInfo's -O2, so it wins), the sanitizers' usual level: the instrumented trees compile about a
   # third faster, which CI needs (three of them in 45 minutes); files that ask for -O3 (the mass loops) keep it, but
-  # the evaluation core does not there (kernel/CMakeLists.txt).
+  # the evaluation core does not in GCC's trees (kernel/CMakeLists.txt).
   add_compile_options(-O1)
   # Tests that bound a case's time (a Release property) scale the bound in these builds.
   add_compile_definitions(FFD_INSTRUMENTED_BUILD=1)

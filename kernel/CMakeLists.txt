@@ -24,11 +24,12 @@ target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # baseline) and SVE (Highway's scalable vectors cannot be held in the core's arrays; aarch64 runs NEON).
 set(FFD_HWY_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128${FFD_HWY_EXTRA_DISABLED})"
     CACHE INTERNAL "Highway target policy shared by the core and the benchmark reference")
-# -O3 for the core, but not in the instrumented trees (FFD_SANITIZE, FFD_TSAN, FFD_FUZZ), which compile it at their -O1:
+# -O3 for the core, but not in GCC's instrumented trees (FFD_SANITIZE, FFD_TSAN), which compile it at their -O1:
 # instrumented at -O3 it was by far the slowest translation unit of those builds (GCC ASan+UBSan, two SIMD targets:
 # 467 CPU s against 156 at -O1, a typical kernel unit 12), alone at the end of ffd_kernel while everything waited for the
-# library (docs/reliability.md "CI time"). The Release build and its tests keep -O3.
-if(FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN)
+# library (docs/reliability.md "CI time"). Clang's fuzz tree keeps -O3: there -O1 is the slower one (234 CPU s at -O3,
+# more than 378 at -O1). The Release build and its tests keep -O3.
+if((FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(ffd_eval_options "")
 else()
   set(ffd_eval_options "-O3")
