@@ -16,7 +16,7 @@ add_library(ffd_kernel STATIC
   src/bernstein/basis.cpp
   src/bernstein/eval.cpp
 )
-target_include_directories(ffd_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ffd_kernel PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ffd_kernel PUBLIC Eigen3::Eigen TBB::tbb PRIVATE hwy::hwy)
 # The evaluation core re-includes itself once per SIMD target (Highway's foreach_target): its path from src/.
 target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -24,7 +24,18 @@ target_include_directories(ffd_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # baseline) and SVE (Highway's scalable vectors cannot be held in the core's arrays; aarch64 runs NEON).
 set(FFD_HWY_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128${FFD_HWY_EXTRA_DISABLED})"
     CACHE INTERNAL "Highway target policy shared by the core and the benchmark reference")
-set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "-O3" COMPILE_DEFINITIONS "${FFD_HWY_DEFINITIONS}")
+# -O3 for the core, but not in GCC's instrumented trees (FFD_SANITIZE, FFD_TSAN), which compile it at their -O1:
+# instrumented at -O3 it was by far the slowest translation unit of those builds (GCC ASan+UBSan, two SIMD targets:
+# 467 CPU s against 156 at -O1, a typical kernel unit 12), alone at the end of ffd_kernel while everything waited for the
+# library (docs/reliability.md "CI time"). Clang's fuzz tree keeps -O3: there -O1 is the slower one (234 CPU s at -O3,
+# more than 378 at -O1). The Release build and its tests keep -O3.
+if((FFD_SANITIZE OR FFD_FUZZ OR FFD_TSAN) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(ffd_eval_options "")
+else()
+  set(ffd_eval_options "-O3")
+endif()
+set_source_files_properties(src/bernstein/eval.cpp PROPERTIES COMPILE_OPTIONS "${ffd_eval_options}"
+                                                          COMPILE_DEFINITIONS "${FFD_HWY_DEFINITIONS}")
 
 # Stage types: each folder adds its sources and public headers to ffd_kernel (a new type is one more line).
 add_subdirectory(stages/bernstein)

@@ -49,6 +49,12 @@ ffd_add_test(ffd_test_io
           io/stack/skin_test.cpp io/stack/shape_by_example_test.cpp io/text/points_test.cpp
   LIBS ffd_io_json ffd_io_stack ffd_io_text nlohmann_json::nlohmann_json)
 
+# The two binaries of the sanitizer part of CI (scripts/reliability.sh) as one goal: make builds the goals of one
+# command line one after another, each ending on one core, while one goal lets the io libraries fill the second core
+# during the kernel's build.
+add_custom_target(ffd_sanitizer_tests)
+add_dependencies(ffd_sanitizer_tests ffd_test_kernel ffd_test_io)
+
 # Mesh solids and mesh files; the mesh commands end to end.
 ffd_add_test(ffd_test_mesh
   SOURCES solids/mesh/quadrature_test.cpp solids/mesh/mass_test.cpp solids/mesh/procedural_mass_test.cpp
@@ -89,3 +95,18 @@ if(TARGET ffd_python)
   set_tests_properties(freecad:macro PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 ENVIRONMENT
     "FFD_PYTHON_DIR=${FFD_PYTHON_DIR};FFD_MACRO=${CMAKE_SOURCE_DIR}/integrations/freecad/FFDWarp.FCMacro")
 endif()
+
+# The installed package and the examples (docs/install.md). The consumer links the exported static libraries with
+# its own flags, so it runs only in the uninstrumented builds; the OpenSCAD workflow exits 77 (skipped) without
+# openscad.
+if(NOT (FFD_SANITIZE OR FFD_FUZZ))
+  include(GNUInstallDirs)
+  add_test(NAME install:consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CXX_COMPILER} "${CMAKE_GENERATOR}" ${CMAKE_INSTALL_LIBDIR})
+  set_tests_properties(install:consumer PROPERTIES TIMEOUT 600)
+endif()
+add_test(NAME examples:openscad
+         COMMAND bash ${PROJECT_SOURCE_DIR}/examples/openscad/run.sh --ffd $<TARGET_FILE:ffd>
+                 --out ${CMAKE_BINARY_DIR}/test-tmp/examples/openscad)
+set_tests_properties(examples:openscad PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
