@@ -281,6 +281,10 @@ TEST_CASE("shape_by_example: refused arguments name the entry", "[kernel][sbe]")
   CHECK_THROWS_WITH(ShapeByExampleStage(frame, d, {"p"}, {a, b}, {}, {0.0, 1.0}), Catch::Contains("2 parameters, expected 1"));
   CHECK_THROWS_WITH(ShapeByExampleStage(frame, d, {"p"}, {a, b}, {}, {0.0}, std::vector<WeightInterval>{{1.0, 0.0}}),
                     Catch::Contains("lo 1 > hi 0"));
+  // A dense radial system of more than 512 centres is refused before it is built.
+  std::vector<std::vector<double>> many;
+  for (int e = 0; e < 513; ++e) many.push_back({static_cast<double>(e)});
+  CHECK_THROWS_WITH(CardinalBases(many), Catch::Contains("at most 512 together"));
   ShapeExample short_net = b;
   short_net.control_points.pop_back();
   CHECK_THROWS_WITH(ShapeByExampleStage(frame, d, {"p"}, {a, short_net}, {}, {0.0}),

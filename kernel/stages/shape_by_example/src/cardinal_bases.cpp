@@ -36,6 +36,13 @@ CardinalBases::CardinalBases(std::vector<std::vector<double>> examples, std::vec
   num_examples_ = static_cast<int>(examples.size());
   dimension_ = static_cast<int>(examples[0].size());
   if (dimension_ < 1) throw InvalidArgument("shape_by_example: the parameter space has no dimension");
+  // The radial system is dense (an SVD of n x n): a bound keeps a hostile file from costing minutes and gigabytes.
+  constexpr std::size_t kMaxCentres = 512;
+  if (examples.size() + pseudo.size() > kMaxCentres) {
+    throw InvalidArgument("shape_by_example: " + std::to_string(examples.size()) + " examples and " +
+                          std::to_string(pseudo.size()) + " pseudo-examples; at most " +
+                          std::to_string(kMaxCentres) + " together");
+  }
   centres_ = std::move(examples);
   for (PseudoExample& p : pseudo) centres_.push_back(p.at);
   const int n = static_cast<int>(centres_.size());

@@ -257,7 +257,10 @@ ParameterBoxCertificate certify_parameter_box(const ShapeByExampleStage& stage, 
         }
       }
     }
-    const bool budget = out.boxes_examined < options.max_boxes;
+    // Each parameter sub-box is a whole weight-box certificate (up to 8^4 mixed determinants at its root), so their
+    // number is bounded as well as the weight boxes'.
+    constexpr long kMaxParameterBoxes = 512;
+    const bool budget = out.boxes_examined < options.max_boxes && out.parameter_boxes < kMaxParameterBoxes;
     if (item.depth >= max_depth || !budget || n_examples == 1) {
       out.verdict = Verdict::Undecided;
       out.failed_box = item.box;
