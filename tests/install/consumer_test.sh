@@ -27,7 +27,12 @@ ffd_dir=$(sed -n 's/^ffd_DIR:PATH=//p' "$work/consumer/CMakeCache.txt")
 [ "$ffd_dir" = "$prefix/$libdir/cmake/ffd" ] || fail "find_package(ffd) found '$ffd_dir', not the install in $prefix"
 cmake --build "$work/consumer" >"$work/build.log" 2>&1 || { cat "$work/build.log"; fail "building examples/cpp"; }
 # Every include path of the consumer comes from the install (or the system), none from the source tree.
-if grep -Eo -- "-(I|isystem) *$src/[^ \"]*" "$work/consumer/compile_commands.json"; then
+# The build tree, and so the prefix, may lie inside the source tree (CI's build/): paths under the prefix or the
+# consumer's own build folder are the install's, not the sources'.
+leaks=$(grep -Eo -- "-(I|isystem) *$src/[^ \"]*" "$work/consumer/compile_commands.json" |
+        sed -E 's/^-(I|isystem) *//' | grep -v -e "^$prefix/" -e "^$work/consumer/" || true)
+if [ -n "$leaks" ]; then
+  echo "$leaks" >&2
   fail "the consumer was compiled with include folders of the source tree"
 fi
 exe=$work/consumer/warp_volume
