@@ -15,21 +15,22 @@ std::string degree_string(const Degree& d) {
   return "[" + std::to_string(d[0]) + "," + std::to_string(d[1]) + "," + std::to_string(d[2]) + "]";
 }
 
-int degree_entry(const json& v, const std::string& path, const StackFields& fields) {
+int degree_entry(const json& v, const std::string& path, const StackFields& fields, int max, const std::string& why) {
   if (!v.is_number_integer()) fields.fail(v, path + " must be an integer, not " + type_name(v));
   const long long d = v.get<long long>();
-  if (d < 1 || d > kernel::kMaxDegree) {
-    fields.fail(v, path + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(kernel::kMaxDegree));
-  }
+  if (d < 1 || d > max) fields.fail(v, path + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(max) + why);
   return static_cast<int>(d);
 }
 
 }  // namespace
 
-kernel::Frame read_frame(const json& stage, const std::string& path, const StackFields& fields) {
-  const Vec3 origin = fields.vec3(fields.require(stage, path, "origin", " (the box corner X0)"), child_path(path, "origin"));
+kernel::Frame read_frame(const json& stage, const std::string& path, const StackFields& fields, const std::string& box) {
+  const std::string the = box == "box" ? "the " : "the " + box + "'s ";
+  const Vec3 origin =
+      fields.vec3(fields.require(stage, path, "origin", " (" + the + (box == "box" ? "box " : "") + "corner X0)"),
+                  child_path(path, "origin"));
   const std::string axes_path = child_path(path, "axes");
-  const json& axes_json = fields.require(stage, path, "axes", " (the edge vectors [S, T, U])");
+  const json& axes_json = fields.require(stage, path, "axes", " (" + the + "edge vectors [S, T, U])");
   if (!axes_json.is_array()) {
     fields.fail(axes_json, axes_path + " must be an array of 3 edge vectors [S, T, U], not " + type_name(axes_json));
   }
@@ -52,7 +53,8 @@ kernel::Frame read_frame(const json& stage, const std::string& path, const Stack
   }
 }
 
-Degree read_degree(const json& stage, const std::string& path, const StackFields& fields) {
+Degree read_degree(const json& stage, const std::string& path, const StackFields& fields, int max,
+                   const std::string& why_max) {
   const std::string degree_path = child_path(path, "degree");
   const json& degree_json = fields.require(stage, path, "degree", " ([l, m, n])");
   if (!degree_json.is_array()) {
@@ -63,7 +65,7 @@ Degree read_degree(const json& stage, const std::string& path, const StackFields
                 degree_path + " has " + std::to_string(degree_json.size()) + " entries, expected 3 ([l, m, n])");
   }
   Degree degree{};
-  for (int c = 0; c < 3; ++c) degree[c] = degree_entry(degree_json[c], child_path(degree_path, c), fields);
+  for (int c = 0; c < 3; ++c) degree[c] = degree_entry(degree_json[c], child_path(degree_path, c), fields, max, why_max);
   return degree;
 }
 

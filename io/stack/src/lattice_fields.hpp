@@ -14,12 +14,14 @@
 
 namespace ffd::io::detail {
 
-/// `origin` and `axes` of the stage object at `path`; a degenerate frame is refused with the two quantities
-/// kernel::Frame compares.
-kernel::Frame read_frame(const json& stage, const std::string& path, const StackFields& fields);
+/// `origin` and `axes` of the object at `path`; a degenerate frame is refused with the two quantities kernel::Frame
+/// compares. `box` names the box in the missing-field hints ("box": "the box corner X0").
+kernel::Frame read_frame(const json& stage, const std::string& path, const StackFields& fields,
+                         const std::string& box = "box");
 
-/// `degree`: 3 integers in 1..kernel::kMaxDegree.
-kernel::Degree read_degree(const json& stage, const std::string& path, const StackFields& fields);
+/// `degree`: 3 integers in 1..`max`; `why_max` (" (...)") is appended to the range message when given.
+kernel::Degree read_degree(const json& stage, const std::string& path, const StackFields& fields,
+                           int max = kernel::kMaxDegree, const std::string& why_max = "");
 
 /// An array of (l+1)(m+1)(n+1) [x, y, z] triples at `path`, in the lattice index order.
 std::vector<kernel::Vec3> read_net(const json& v, const std::string& path, const kernel::Degree& degree,

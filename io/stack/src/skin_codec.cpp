@@ -7,6 +7,7 @@
 // non-negative or its row does not sum to 1 (within kernel::SkinWeightLattice::kSumTolerance; the kernel then divides
 // the row by its sum). The given values are written back unchanged, so a round trip is bit-exact.
 #include "axial_fields.hpp"
+#include "lattice_fields.hpp"
 
 #include "ffd/kernel/stages/skin/skin.hpp"
 #include "ffd/kernel/stages/skin/skin_lattice.hpp"
@@ -52,57 +53,6 @@ std::string degree_string(const kernel::Degree& d) {
 }
 
 // The weight lattice's frame, with the bernstein codec's messages (bernstein_codec.cpp).
-kernel::Frame read_weight_frame(const json& w, const std::string& path, const StackFields& fields) {
-  const kernel::Vec3 origin =
-      fields.vec3(fields.require(w, path, "origin", " (the weight box's corner X0)"), child_path(path, "origin"));
-  const std::string axes_path = child_path(path, "axes");
-  const json& axes_json = fields.require(w, path, "axes", " (the weight box's edge vectors [S, T, U])");
-  if (!axes_json.is_array()) {
-    fields.fail(axes_json, axes_path + " must be an array of 3 edge vectors [S, T, U], not " + type_name(axes_json));
-  }
-  if (axes_json.size() != 3) {
-    fields.fail(axes_json, axes_path + " has " + std::to_string(axes_json.size()) + " entries, expected 3 ([S, T, U])");
-  }
-  kernel::Mat3 axes;
-  for (int c = 0; c < 3; ++c) axes.col(c) = fields.vec3(axes_json[c], child_path(axes_path, c));
-  try {
-    return kernel::Frame(origin, axes);
-  } catch (const kernel::InvalidArgument&) {
-    const double volume = std::abs(axes.determinant());
-    const double scale = axes.col(0).norm() * axes.col(1).norm() * axes.col(2).norm();
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << path << " has a degenerate frame: |det [S T U]| = " << volume << " is tiny relative to |S||T||U| = " << scale
-        << " (the axes must span a parallelepiped of non-zero volume)";
-    fields.fail(axes_json, msg.str());
-  }
-}
-
-kernel::Degree read_weight_degree(const json& w, const std::string& path, const StackFields& fields) {
-  const std::string degree_path = child_path(path, "degree");
-  const json& degree_json = fields.require(w, path, "degree", " ([l, m, n])");
-  if (!degree_json.is_array()) {
-    fields.fail(degree_json, degree_path + " must be an array of 3 integers [l, m, n], not " + type_name(degree_json));
-  }
-  if (degree_json.size() != 3) {
-    fields.fail(degree_json,
-                degree_path + " has " + std::to_string(degree_json.size()) + " entries, expected 3 ([l, m, n])");
-  }
-  kernel::Degree degree{};
-  for (int c = 0; c < 3; ++c) {
-    const json& v = degree_json[c];
-    const std::string p = child_path(degree_path, c);
-    if (!v.is_number_integer()) fields.fail(v, p + " must be an integer, not " + type_name(v));
-    const long long d = v.get<long long>();
-    if (d < 1 || d > kernel::kMaxDegree - 1) {
-      fields.fail(v, p + " is " + std::to_string(d) + ", must be between 1 and " + std::to_string(kernel::kMaxDegree - 1) +
-                         " (a skin's LBS map inside the weight box has one degree more)");
-    }
-    degree[c] = static_cast<int>(d);
-  }
-  return degree;
-}
-
 std::string control_point_name(const kernel::Degree& d, std::size_t p) {
   const std::size_t n1 = d[2] + 1, n2 = (d[1] + 1) * n1;
   return "control point (i, j, k) = (" + std::to_string(p / n2) + ", " + std::to_string((p / n1) % (d[1] + 1)) + ", " +
@@ -113,8 +63,9 @@ std::string control_point_name(const kernel::Degree& d, std::size_t p) {
 kernel::SkinWeightLattice read_weight_lattice(const json& w, const std::string& path, std::size_t bones,
                                               const std::string& bones_path, const StackFields& fields) {
   fields.allow_only(w, path, {"type", "origin", "axes", "degree", "values"});
-  const kernel::Frame frame = read_weight_frame(w, path, fields);
-  const kernel::Degree degree = read_weight_degree(w, path, fields);
+  const kernel::Frame frame = read_frame(w, path, fields, "weight box");
+  const kernel::Degree degree =
+      read_degree(w, path, fields, kernel::kMaxDegree - 1, " (a skin's LBS map inside the weight box has one degree more)");
   const std::string values_path = child_path(path, "values");
   const json& values = fields.require(w, path, "values", " (one array of bone weights per control point)");
   const std::size_t expected = static_cast<std::size_t>(degree[0] + 1) * (degree[1] + 1) * (degree[2] + 1);
